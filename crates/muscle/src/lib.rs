@@ -1,0 +1,15 @@
+//! # `muscle`: the 1D mass-enhanced muscle models of the thesis
+//!
+//! Plain Rust, no FFI and no I/O beyond parsing TOML strings. Every equation and every
+//! decision follows `MODEL_SPEC.md` (see `docs/model.md` for the implemented model).
+//!
+//! Conventions (spec, "Conventions used everywhere"): SI units, tension-positive force,
+//! velocity `v = dl/dt` negative when shortening, power delivered to the load `P = -F v`,
+//! net work per cycle `W = \int -F dl`; `^` marks normalised quantities
+//! (`l^ = l/l0`, `F^ = F/F0`, `v^ = v/(l0 edot0)`), `*` mass-specific ones (divided by the
+//! muscle mass `m_m`).
+
+pub mod error;
+pub mod metabolics;
+
+pub use error::{Error, Result};

@@ -1,0 +1,1 @@
+//! Metabolic cost models (spec section 8). Being written.
