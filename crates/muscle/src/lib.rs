@@ -9,7 +9,17 @@
 //! (`l^ = l/l0`, `F^ = F/F0`, `v^ = v/(l0 edot0)`), `*` mass-specific ones (divided by the
 //! muscle mass `m_m`).
 
+pub mod activation;
+pub mod analysis;
+pub mod banded;
+pub mod chain;
+pub mod curves;
 pub mod error;
+pub mod excitation;
+pub mod integrate;
 pub mod metabolics;
+pub mod params;
+pub mod segment;
+pub mod simulation;
 
 pub use error::{Error, Result};

@@ -1,0 +1,182 @@
+//! Cycle analysis: steady-state detection, work per cycle, `W*`, `P*`, peaks, work loops.
+//!
+//! The thesis reports steady-state cycles only (spec section 4). [`run_cycles`] runs whole
+//! excitation cycles until the work per cycle changes by less than a tolerance from one
+//! cycle to the next, reports how many cycles that took, and records the last cycle.
+//!
+//! ```text
+//!   W = \int_cycle -F_end dl_end,   W* = W / m_m,   P* = W f / m_m
+//! ```
+
+use crate::chain::Observation;
+use crate::excitation::SquareWave;
+use crate::simulation::Simulation;
+use crate::{Error, Result};
+
+/// Options of a steady-state run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleOptions {
+    /// Give up after this many cycles.
+    pub max_cycles: usize,
+    /// Run at least this many cycles.
+    pub min_cycles: usize,
+    /// Steady when `|W_k - W_{k-1}| <= rtol max(|W_k|, 1e-6 F0 l0)`.
+    pub steady_rtol: f64,
+    /// Samples recorded over the last cycle (0: none).
+    pub samples: usize,
+    /// Fail (instead of returning a flagged result) when no steady state is reached.
+    pub require_steady: bool,
+}
+
+impl Default for CycleOptions {
+    fn default() -> Self {
+        CycleOptions {
+            max_cycles: 60,
+            min_cycles: 3,
+            steady_rtol: 1e-7,
+            samples: 200,
+            require_steady: true,
+        }
+    }
+}
+
+/// Summary of one cycle.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CycleSummary {
+    /// Net work delivered to the end over the cycle, `W` (J).
+    pub work: f64,
+    /// Work done by the contractile elements (J).
+    pub ce_work: f64,
+    /// Energy dissipated by damping (J).
+    pub dissipated: f64,
+    /// Change of kinetic energy over the cycle (J; ~0 in steady state).
+    pub d_kinetic: f64,
+    /// Change of elastic energy over the cycle (J).
+    pub d_elastic: f64,
+    /// `W* = W / m_m` (J/kg).
+    pub w_star: f64,
+    /// `P* = W f / m_m` (W/kg).
+    pub p_star: f64,
+    /// Peak force over `F0` (= peak stress over sigma0).
+    pub peak_stress: f64,
+    /// Peak shortening velocity over `l0 edot0` (positive number).
+    pub peak_shortening_velocity: f64,
+    /// Range of `l / l0` over the cycle.
+    pub length_range: (f64, f64),
+    /// Peak instantaneous power delivered to the end (W).
+    pub peak_power: f64,
+}
+
+/// Result of a steady-state run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CycleRun {
+    /// Cycles simulated.
+    pub cycles: usize,
+    /// Whether the steady-state criterion was met.
+    pub steady: bool,
+    /// Work of every cycle (J).
+    pub work_history: Vec<f64>,
+    /// The last cycle.
+    pub last: CycleSummary,
+    /// Samples over the last cycle (including both ends).
+    pub trace: Vec<Observation>,
+}
+
+/// Run whole cycles of `exc` from the simulation's current time until steady.
+pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -> Result<CycleRun> {
+    exc.validate()?;
+    let period = exc.period();
+    let d = *sim.chain().derived();
+    let w_floor = 1e-6 * d.f0 * d.l0;
+    let mut history = Vec::new();
+    let mut steady = false;
+    let mut cycles = 0;
+    let mut last_start = sim.observe();
+    let mut trace = Vec::new();
+    while cycles < opts.max_cycles {
+        let start = sim.observe();
+        let t0 = start.t;
+        let final_candidate = cycles + 1 >= opts.min_cycles;
+        trace.clear();
+        if opts.samples > 0 && final_candidate {
+            trace.push(start.clone());
+            for i in 1..=opts.samples {
+                let t = t0 + period * i as f64 / opts.samples as f64;
+                sim.advance_with(exc, t)?;
+                trace.push(sim.observe());
+            }
+        } else {
+            sim.advance_with(exc, t0 + period)?;
+        }
+        let end = sim.observe();
+        let w = end.work - start.work;
+        if !w.is_finite() {
+            return Err(Error::Simulation(format!(
+                "work of cycle {} is not finite",
+                cycles + 1
+            )));
+        }
+        history.push(w);
+        cycles += 1;
+        last_start = start;
+        if cycles >= opts.min_cycles && history.len() >= 2 {
+            let prev = history[history.len() - 2];
+            if (w - prev).abs() <= opts.steady_rtol * w.abs().max(w_floor) {
+                steady = true;
+                break;
+            }
+        }
+    }
+    if !steady && opts.require_steady {
+        let n = history.len();
+        let change = if n >= 2 {
+            history[n - 1] - history[n - 2]
+        } else {
+            f64::NAN
+        };
+        return Err(Error::Simulation(format!(
+            "no steady state after {cycles} cycles: the work per cycle still changes by {change:e} J (last {:e} J)",
+            history.last().copied().unwrap_or(f64::NAN)
+        )));
+    }
+    let end = sim.observe();
+    let last = summarize(sim, exc, &last_start, &end, &trace);
+    Ok(CycleRun {
+        cycles,
+        steady,
+        work_history: history,
+        last,
+        trace,
+    })
+}
+
+fn summarize(
+    sim: &Simulation,
+    exc: &SquareWave,
+    start: &Observation,
+    end: &Observation,
+    trace: &[Observation],
+) -> CycleSummary {
+    let d = sim.chain().derived();
+    let edot0 = sim.chain().params().max_strain_rate;
+    let work = end.work - start.work;
+    let mut s = CycleSummary {
+        work,
+        ce_work: end.ce_work - start.ce_work,
+        dissipated: end.dissipated - start.dissipated,
+        d_kinetic: end.kinetic - start.kinetic,
+        d_elastic: end.elastic - start.elastic,
+        w_star: work / d.mass,
+        p_star: work * exc.frequency / d.mass,
+        length_range: (f64::INFINITY, f64::NEG_INFINITY),
+        ..Default::default()
+    };
+    for o in trace {
+        s.peak_stress = s.peak_stress.max(o.force / d.f0);
+        s.peak_shortening_velocity = s.peak_shortening_velocity.max(-o.velocity / (d.l0 * edot0));
+        let lh = o.length / d.l0;
+        s.length_range = (s.length_range.0.min(lh), s.length_range.1.max(lh));
+        s.peak_power = s.peak_power.max(-o.force * o.velocity);
+    }
+    s
+}

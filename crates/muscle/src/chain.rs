@@ -1,0 +1,584 @@
+//! The muscle as a chain of `N` point masses and `N` Hill segments, with its end
+//! conditions (spec section 5; Günther et al. 2012), and the massless root model (`N = 0`).
+//!
+//! Mass `j` (`j = 1..N`) sits at the free end of segment `j`, at rest position `j l0 / N`
+//! from the fixed end; `x_0 = 0`. Segment `j` has length `l_j = x_j - x_{j-1}` and
+//! lengthening velocity `w_j = v_j - v_{j-1}`, and carries the Hill force
+//! `F_j = F(a, l_j, w_j)` of [`crate::segment`] with optimal length `l0 / N`.
+//!
+//! ```text
+//!   m_j x_j'' = F_{j+1} - F_j                                   j = 1..N-1
+//!   prescribed end:  x_N = X(t),  F_end = F_N + m_N X''(t)
+//!   load end:        (m + m_N) x_N'' = k (x0 - x_N) - b x_N' - F_N,  F_end = F_N + m_N x_N''
+//! ```
+//!
+//! The massless root model is one segment without internal mass: with a prescribed end it
+//! has no mechanical state (force is algebraic), with the load it is `m l'' = k (x0 - l) -
+//! b l' - F(a, l, l')`.
+//!
+//! **State** `y = (a | x_1, v_1, x_2, v_2, ...)` over the free masses (head = activation;
+//! body banded with `kl = 3`, `ku = 2`), **quadratures** `q = (W_CE, W_end, D)`:
+//!
+//! ```text
+//!   W_CE' = -sum_j F_CE,j w_j      (work done by the contractile elements)
+//!   W_end' = -F_end v_N            (work delivered to the end)
+//!   D'     =  sum_j F_damp,j w_j   (dissipated by damping, >= 0)
+//! ```
+//!
+//! and the energy balance `W_CE = W_end + dK + dU + D` (`K = sum 1/2 m_j v_j^2`,
+//! `U = sum_j U_P(l_j)`) holds identically for the exact solution; a test asserts it for
+//! the numerical one.
+
+use crate::activation::Activation;
+use crate::banded::Jacobian;
+use crate::curves::MuscleCurves;
+use crate::integrate::StiffSystem;
+use crate::params::{AddedMassPlacement, Derived, Load, MuscleParams};
+use crate::segment::{HillSegment, SegmentForce};
+use crate::{Error, Result};
+
+/// Prescribed kinematics of the moving end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Motion {
+    /// `X(t) = x`.
+    Constant(f64),
+    /// `X(t) = mean + amplitude cos(2 pi f (t - t_short))`: the muscle is longest, and starts
+    /// to shorten, at `t = t_short` (mod 1/f).
+    Sinusoid {
+        /// Mean length (m).
+        mean: f64,
+        /// Amplitude (m).
+        amplitude: f64,
+        /// Frequency (Hz).
+        frequency: f64,
+        /// A time at which shortening starts (s).
+        t_short: f64,
+    },
+    /// `X(t) = c0 + c1 tau + c2 tau^2 + c3 tau^3`, `tau = t - t0` (the FMU's interpolated input).
+    Polynomial {
+        /// Expansion point (s).
+        t0: f64,
+        /// Coefficients.
+        c: [f64; 4],
+    },
+}
+
+impl Motion {
+    /// Position, velocity and acceleration at `t`.
+    #[inline]
+    pub fn eval(&self, t: f64) -> (f64, f64, f64) {
+        match *self {
+            Motion::Constant(x) => (x, 0.0, 0.0),
+            Motion::Sinusoid {
+                mean,
+                amplitude,
+                frequency,
+                t_short,
+            } => {
+                let w = 2.0 * std::f64::consts::PI * frequency;
+                let ph = w * (t - t_short);
+                let (s, c) = ph.sin_cos();
+                (
+                    mean + amplitude * c,
+                    -amplitude * w * s,
+                    -amplitude * w * w * c,
+                )
+            }
+            Motion::Polynomial { t0, c } => {
+                let tau = t - t0;
+                (
+                    ((c[3] * tau + c[2]) * tau + c[1]) * tau + c[0],
+                    (3.0 * c[3] * tau + 2.0 * c[2]) * tau + c[1],
+                    6.0 * c[3] * tau + 2.0 * c[2],
+                )
+            }
+        }
+    }
+}
+
+/// How the moving end is driven.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EndCondition {
+    /// Position prescribed (work loops, the FMU's `mtu_length` input).
+    Prescribed(Motion),
+    /// Coupled to the damped harmonic oscillator (Chapters 2, 3, 6).
+    Load(Load),
+}
+
+/// Indices of the quadratures.
+pub mod quad {
+    /// Work done by the contractile elements, `W_CE` (J).
+    pub const W_CE: usize = 0;
+    /// Work delivered to the moving end, `W_end = \int -F_end dx_N` (J).
+    pub const W_END: usize = 1;
+    /// Energy dissipated by the parallel dampers (J).
+    pub const DISSIPATED: usize = 2;
+    /// Number of quadratures.
+    pub const N: usize = 3;
+}
+
+/// The muscle model: configuration plus the current inputs (excitation, end motion).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    params: MuscleParams,
+    derived: Derived,
+    curves: MuscleCurves,
+    act: Activation,
+    seg: HillSegment,
+    /// Number of Hill segments (>= 1; the massless model has one).
+    n_seg: usize,
+    /// Muscle mass carried by node `j` (index `j - 1`), added mass included (kg).
+    node_mass: Vec<f64>,
+    end: EndCondition,
+    /// Current excitation `u`.
+    u: f64,
+}
+
+/// Everything observable at one instant.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Observation {
+    /// Time (s).
+    pub t: f64,
+    /// Activation `a`.
+    pub activation: f64,
+    /// Excitation `u`.
+    pub excitation: f64,
+    /// Force at the moving end `F_end` (N).
+    pub force: f64,
+    /// Force of the last segment `F_N` (N).
+    pub segment_force: f64,
+    /// Muscle length = position of the end mass (m).
+    pub length: f64,
+    /// Muscle velocity (m/s, negative shortening).
+    pub velocity: f64,
+    /// Acceleration of the end (m/s^2).
+    pub acceleration: f64,
+    /// Kinetic energy `K` (J).
+    pub kinetic: f64,
+    /// Passive elastic energy `U` (J).
+    pub elastic: f64,
+    /// Work done by the CEs so far (J).
+    pub ce_work: f64,
+    /// Work delivered to the end so far (J).
+    pub work: f64,
+    /// Energy dissipated so far (J).
+    pub dissipated: f64,
+    /// Mean `F_A` over segments.
+    pub fa: f64,
+    /// `F_V` of the last segment.
+    pub fv: f64,
+}
+
+impl Chain {
+    /// Build the model. `curves` defaults to the thesis curves.
+    pub fn new(
+        params: MuscleParams,
+        end: EndCondition,
+        curves: Option<MuscleCurves>,
+    ) -> Result<Self> {
+        params.validate()?;
+        if let EndCondition::Load(load) = &end {
+            load.validate()?;
+        }
+        if params.tendon {
+            return Err(Error::param(
+                "tendon",
+                true,
+                "the series tendon is not implemented in this version of the library",
+            ));
+        }
+        if params.history_effects {
+            return Err(Error::param(
+                "history_effects",
+                true,
+                "history-dependent effects are not implemented in this version of the library",
+            ));
+        }
+        let d = params.derived();
+        let n_seg = params.n_masses.max(1);
+        let mut node_mass = vec![0.0; n_seg];
+        if params.n_masses > 0 {
+            let m = d.mass / n_seg as f64;
+            node_mass.iter_mut().for_each(|v| *v = m);
+            match params.added_mass_placement() {
+                AddedMassPlacement::Distributed => {
+                    let dm = params.added_mass / n_seg as f64;
+                    node_mass.iter_mut().for_each(|v| *v += dm);
+                }
+                AddedMassPlacement::Lumped { index } => {
+                    if params.added_mass > 0.0 {
+                        node_mass[index - 1] += params.added_mass;
+                    }
+                }
+            }
+        }
+        let seg = HillSegment {
+            l_opt: d.l0 / n_seg as f64,
+            f0: d.f0,
+            edot0: params.max_strain_rate,
+            damping: params.damping,
+        };
+        Ok(Chain {
+            act: params.activation(),
+            curves: curves.unwrap_or_default(),
+            derived: d,
+            params,
+            seg,
+            n_seg,
+            node_mass,
+            end,
+            u: 0.0,
+        })
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &MuscleParams {
+        &self.params
+    }
+    /// Derived geometry.
+    pub fn derived(&self) -> &Derived {
+        &self.derived
+    }
+    /// Curves in use.
+    pub fn curves(&self) -> &MuscleCurves {
+        &self.curves
+    }
+    /// The end condition.
+    pub fn end(&self) -> &EndCondition {
+        &self.end
+    }
+    /// Number of Hill segments (1 for the massless model).
+    pub fn n_segments(&self) -> usize {
+        self.n_seg
+    }
+    /// True for the massless root model.
+    pub fn is_massless(&self) -> bool {
+        self.params.n_masses == 0
+    }
+    /// Mass carried by each node (kg).
+    pub fn node_masses(&self) -> &[f64] {
+        &self.node_mass
+    }
+    /// Current excitation.
+    pub fn excitation(&self) -> f64 {
+        self.u
+    }
+
+    /// Set the excitation (validated: finite, in [0, 1]).
+    pub fn set_excitation(&mut self, u: f64) -> Result<()> {
+        if !(0.0..=1.0).contains(&u) {
+            return Err(Error::InvalidInput {
+                name: "excitation".into(),
+                value: u,
+                allowed: "must be finite and in [0, 1]".into(),
+            });
+        }
+        self.u = u;
+        Ok(())
+    }
+
+    /// Replace the prescribed motion (error if the end is load-coupled).
+    pub fn set_motion(&mut self, motion: Motion) -> Result<()> {
+        match &mut self.end {
+            EndCondition::Prescribed(m) => {
+                *m = motion;
+                Ok(())
+            }
+            EndCondition::Load(_) => Err(Error::Simulation(
+                "the end is coupled to the oscillator load; its motion cannot be prescribed".into(),
+            )),
+        }
+    }
+
+    /// Number of free point masses (mechanical degrees of freedom).
+    pub fn n_free(&self) -> usize {
+        match self.end {
+            EndCondition::Prescribed(_) => self.params.n_masses.saturating_sub(1),
+            EndCondition::Load(_) => self.n_seg,
+        }
+    }
+
+    /// Number of state components.
+    pub fn n_state(&self) -> usize {
+        1 + 2 * self.n_free()
+    }
+
+    /// A consistent initial state at time `t0`: activation `a0`; for a prescribed end the
+    /// masses evenly spaced up to `X(t0)` with velocities varying linearly to `X'(t0)`; for the
+    /// load, at rest at the passive equilibrium `k (x0 - l) = F0 F_P(l / l0)`.
+    pub fn initial_state(&self, t0: f64, a0: f64) -> Vec<f64> {
+        let mut y = vec![0.0; self.n_state()];
+        y[0] = a0;
+        let n = self.n_seg;
+        let (xn, vn) = match self.end {
+            EndCondition::Prescribed(m) => {
+                let (x, v, _) = m.eval(t0);
+                (x, v)
+            }
+            EndCondition::Load(load) => (self.passive_equilibrium(&load), 0.0),
+        };
+        for j in 1..=self.n_free() {
+            let f = j as f64 / n as f64;
+            y[2 * j - 1] = f * xn;
+            y[2 * j] = f * vn;
+        }
+        y
+    }
+
+    /// Muscle length at which the unloaded passive muscle balances the spring.
+    pub fn passive_equilibrium(&self, load: &Load) -> f64 {
+        let l0 = self.derived.l0;
+        let f0 = self.derived.f0;
+        let r = |l: f64| {
+            load.stiffness * (load.rest_length - l)
+                - f0 * self.curves.passive_force_length.value(l / l0)
+        };
+        // r decreases in l; bracket between 0 and x0 (r(x0) <= 0, r(0) = k x0 > 0).
+        let (mut lo, mut hi) = (0.0, load.rest_length);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if r(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// Positions and velocities of nodes `0..=N` (node 0 fixed) and the end acceleration
+    /// if prescribed.
+    #[inline]
+    fn nodes(&self, t: f64, y: &[f64], x: &mut [f64], v: &mut [f64]) -> Option<f64> {
+        x[0] = 0.0;
+        v[0] = 0.0;
+        for j in 1..=self.n_free() {
+            x[j] = y[2 * j - 1];
+            v[j] = y[2 * j];
+        }
+        match self.end {
+            EndCondition::Prescribed(m) => {
+                let (xe, ve, ae) = m.eval(t);
+                x[self.n_seg] = xe;
+                v[self.n_seg] = ve;
+                Some(ae)
+            }
+            EndCondition::Load(_) => None,
+        }
+    }
+
+    /// Evaluate every segment; returns the end acceleration.
+    #[inline]
+    fn forces(
+        &self,
+        t: f64,
+        y: &[f64],
+        x: &mut [f64],
+        v: &mut [f64],
+        fs: &mut [SegmentForce],
+    ) -> f64 {
+        let a = y[0];
+        let prescribed_acc = self.nodes(t, y, x, v);
+        for j in 1..=self.n_seg {
+            fs[j - 1] = self
+                .seg
+                .eval(&self.curves, a, x[j] - x[j - 1], v[j] - v[j - 1]);
+        }
+        match (self.end, prescribed_acc) {
+            (EndCondition::Load(load), _) => {
+                let n = self.n_seg;
+                let m = load.mass + self.node_mass[n - 1];
+                (load.stiffness * (load.rest_length - x[n]) - load.damping * v[n] - fs[n - 1].force)
+                    / m
+            }
+            (_, Some(acc)) => acc,
+            (_, None) => 0.0,
+        }
+    }
+
+    fn with_scratch<R>(
+        &self,
+        f: impl FnOnce(&mut [f64], &mut [f64], &mut [SegmentForce]) -> R,
+    ) -> R {
+        const STACK: usize = 65;
+        let n = self.n_seg;
+        if n < STACK {
+            let mut x = [0.0; STACK];
+            let mut v = [0.0; STACK];
+            let mut fs = [SegmentForce::default(); STACK];
+            f(&mut x[..=n], &mut v[..=n], &mut fs[..n])
+        } else {
+            let mut x = vec![0.0; n + 1];
+            let mut v = vec![0.0; n + 1];
+            let mut fs = vec![SegmentForce::default(); n];
+            f(&mut x, &mut v, &mut fs)
+        }
+    }
+
+    /// Observe the state `y` (with quadratures `q`) at time `t`.
+    pub fn observe(&self, t: f64, y: &[f64], q: &[f64]) -> Observation {
+        self.with_scratch(|x, v, fs| {
+            let acc = self.forces(t, y, x, v, fs);
+            let n = self.n_seg;
+            let mut kinetic = 0.0;
+            let mut elastic = 0.0;
+            let mut fa = 0.0;
+            for j in 1..=n {
+                kinetic += 0.5 * self.node_mass[j - 1] * v[j] * v[j];
+                elastic += self.seg.elastic_energy(&self.curves, x[j] - x[j - 1]);
+                fa += fs[j - 1].fa;
+            }
+            let f_n = fs[n - 1].force;
+            Observation {
+                t,
+                activation: y[0],
+                excitation: self.u,
+                force: f_n + self.node_mass[n - 1] * acc,
+                segment_force: f_n,
+                length: x[n],
+                velocity: v[n],
+                acceleration: acc,
+                kinetic,
+                elastic,
+                ce_work: q[quad::W_CE],
+                work: q[quad::W_END],
+                dissipated: q[quad::DISSIPATED],
+                fa: fa / n as f64,
+                fv: fs[n - 1].fv,
+            }
+        })
+    }
+
+    /// Node positions `x_0..x_N` and velocities (for probes and plots).
+    pub fn node_kinematics(&self, t: f64, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let n = self.n_seg;
+        let mut x = vec![0.0; n + 1];
+        let mut v = vec![0.0; n + 1];
+        self.nodes(t, y, &mut x, &mut v);
+        (x, v)
+    }
+
+    /// Accelerations of nodes `1..=N` (index `j - 1`) at `(t, y)`.
+    pub fn node_accelerations(&self, t: f64, y: &[f64]) -> Vec<f64> {
+        let mut dy = vec![0.0; y.len()];
+        self.rhs(t, y, &mut dy, None);
+        let n = self.n_seg;
+        let mut acc = vec![0.0; n];
+        for j in 1..=self.n_free() {
+            acc[j - 1] = dy[2 * j];
+        }
+        if let EndCondition::Prescribed(m) = self.end {
+            acc[n - 1] = m.eval(t).2;
+        }
+        acc
+    }
+}
+
+impl StiffSystem for Chain {
+    fn n_head(&self) -> usize {
+        1
+    }
+    fn n_body(&self) -> usize {
+        2 * self.n_free()
+    }
+    fn bandwidths(&self) -> (usize, usize) {
+        (3, 2)
+    }
+    fn n_quad(&self) -> usize {
+        quad::N
+    }
+
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>) {
+        self.with_scratch(|x, v, fs| {
+            let acc_end = self.forces(t, y, x, v, fs);
+            dy[0] = self.act.rate(self.u, y[0]);
+            let n = self.n_seg;
+            let nf = self.n_free();
+            for j in 1..=nf {
+                dy[2 * j - 1] = v[j];
+                dy[2 * j] = if j < n {
+                    (fs[j].force - fs[j - 1].force) / self.node_mass[j - 1]
+                } else {
+                    acc_end
+                };
+            }
+            if let Some(g) = g {
+                let mut p_ce = 0.0;
+                let mut p_d = 0.0;
+                for j in 1..=n {
+                    let w = v[j] - v[j - 1];
+                    p_ce -= fs[j - 1].f_ce * w;
+                    p_d += fs[j - 1].f_damp * w;
+                }
+                let f_end = fs[n - 1].force + self.node_mass[n - 1] * acc_end;
+                g[quad::W_CE] = p_ce;
+                g[quad::W_END] = -f_end * v[n];
+                g[quad::DISSIPATED] = p_d;
+            }
+        })
+    }
+
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut Jacobian) {
+        jac.clear();
+        jac.head_diag[0] = self.act.rate_da(self.u);
+        let nf = self.n_free();
+        if nf == 0 {
+            return;
+        }
+        let nb = 2 * nf;
+        self.with_scratch(|x, v, fs| {
+            self.forces(t, y, x, v, fs);
+            let n = self.n_seg;
+            let ix = |j: usize| 2 * (j - 1); // body index of x_j
+            for j in 1..=nf {
+                let (rx, rv) = (ix(j), ix(j) + 1);
+                jac.body.set(rx, rv, 1.0);
+                let fj = &fs[j - 1];
+                let (m, next, da) = if j < n {
+                    let nx = &fs[j];
+                    (self.node_mass[j - 1], Some(nx), nx.df_da - fj.df_da)
+                } else {
+                    let EndCondition::Load(load) = self.end else {
+                        unreachable!("the end node is free only with a load")
+                    };
+                    (load.mass + self.node_mass[j - 1], None, -fj.df_da)
+                };
+                // Segment j couples x_{j-1}, v_{j-1} and x_j, v_j.
+                if j > 1 {
+                    jac.body.set(rv, ix(j - 1), fj.df_dl / m);
+                    jac.body.set(rv, ix(j - 1) + 1, fj.df_dv / m);
+                }
+                let (mut dxx, mut dvv) = (-fj.df_dl, -fj.df_dv);
+                if let Some(nx) = next {
+                    dxx -= nx.df_dl;
+                    dvv -= nx.df_dv;
+                    if j + 1 <= nf {
+                        jac.body.set(rv, ix(j + 1), nx.df_dl / m);
+                        jac.body.set(rv, ix(j + 1) + 1, nx.df_dv / m);
+                    }
+                } else if let EndCondition::Load(load) = self.end {
+                    dxx -= load.stiffness;
+                    dvv -= load.damping;
+                }
+                jac.body.set(rv, rx, dxx / m);
+                jac.body.set(rv, rv, dvv / m);
+                jac.head_cols[rv] = da / m;
+            }
+            debug_assert_eq!(jac.head_cols.len(), nb);
+        })
+    }
+
+    fn scales(&self, s: &mut [f64]) {
+        let l0 = self.derived.l0;
+        let vs = l0 * self.params.max_strain_rate;
+        s[0] = 1.0;
+        let n = self.n_state();
+        for j in 1..=self.n_free() {
+            s[2 * j - 1] = l0;
+            s[2 * j] = vs;
+        }
+        for v in s[n..].iter_mut() {
+            *v = self.derived.f0 * l0;
+        }
+    }
+}

@@ -1,0 +1,765 @@
+//! The stiff integrator: 3-stage Radau IIA (order 5, L-stable, stiffly accurate) with
+//! error control, simplified Newton on the transformed stage equations, and a
+//! bordered-banded linear algebra ([`crate::banded`]).
+//!
+//! Why Radau IIA: at s = 1 the segment time constants are ~1e-8 s against a 1 s cycle
+//! (spec section 5); the method must be L-stable so the stiff modes are damped in one step,
+//! and of high order so the slow dynamics need few steps. This follows Hairer & Wanner,
+//! *Solving ODEs II*, section IV.8 (the RADAU5 code), re-derived here:
+//!
+//! Stage equations for `Z_i = Y_i - y_n` (`i = 1..3`, nodes `c = ((4-sqrt6)/10, (4+sqrt6)/10, 1)`):
+//!
+//! ```text
+//!   Z = h (A (x) I) F(Z),     y_{n+1} = y_n + Z_3
+//! ```
+//!
+//! With `A^{-1} = T Lambda T^{-1}`, `Lambda = diag(gamma, [[alpha, -beta], [beta, alpha]])`,
+//! and `W = (T^{-1} (x) I) Z`, simplified Newton decouples into one real system
+//! `(gamma/h I - J) dW_1 = r_1` and one complex system `((alpha + i beta)/h I - J) (dW_2 + i dW_3)
+//! = r_2 + i r_3`.
+//!
+//! Error estimate (embedded order-3 formula with `b^_0 = 1/gamma`, filtered for stiffness):
+//!
+//! ```text
+//!   err = (gamma/h I - J)^{-1} ( f(y_n) + (e_1 Z_1 + e_2 Z_2 + e_3 Z_3) / h )
+//! ```
+//!
+//! with `e = gamma (b^ - b)^T A^{-1}` = `(-(13 + 7 sqrt6)/3, (-13 + 7 sqrt6)/3, -1/3)`.
+//!
+//! **Quadratures** (energies, work) are components `q` with `q' = g(t, y)` that feed back
+//! into nothing; they are integrated by the same Radau formula evaluated at the converged
+//! stages (`q_{n+1} = q_n + h sum_j a_{3j} g(Y_j)`) and take part in the error control
+//! through the same embedded estimate (unfiltered: they are not stiff).
+//!
+//! The complete integrator state is a plain `Clone` value (the FMU saves and restores it).
+
+use crate::banded::{Jacobian, NewtonMatrix};
+use num_complex::Complex64;
+use std::sync::OnceLock;
+
+/// A stiff ODE system `y' = f(t, y)` with quadratures `q' = g(t, y)`.
+///
+/// The state is `y = (head, body)`: head components have Newton rows that depend only on
+/// themselves, the body Jacobian is banded (see [`crate::banded`]).
+pub trait StiffSystem {
+    /// Number of head states.
+    fn n_head(&self) -> usize;
+    /// Number of body states.
+    fn n_body(&self) -> usize;
+    /// Lower and upper bandwidth of the body Jacobian.
+    fn bandwidths(&self) -> (usize, usize);
+    /// Number of quadrature components.
+    fn n_quad(&self) -> usize;
+    /// Right-hand side `f(t, y)`; if `g` is given, also the quadrature integrands.
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>);
+    /// Analytic Jacobian `df/dy` at `(t, y)`.
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut Jacobian);
+    /// Typical magnitude of each component of `y` then `q` (the absolute tolerance of
+    /// component `i` is `atol * scale_i`).
+    fn scales(&self, s: &mut [f64]);
+}
+
+/// Tolerances and step limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance, relative to each component's scale.
+    pub atol: f64,
+    /// Largest step (s).
+    pub h_max: f64,
+    /// Step used after a (re)start (s).
+    pub h_init: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            rtol: 1e-7,
+            atol: 1e-7,
+            h_max: 0.05,
+            h_init: 1e-5,
+        }
+    }
+}
+
+/// Counters, for benchmarks and diagnostics.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps (error too large).
+    pub rejected: u64,
+    /// Right-hand side evaluations.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations (= LU factorisations of both Newton matrices).
+    pub jac_evals: u64,
+    /// Newton iterations that failed to converge (step halved).
+    pub newton_failures: u64,
+}
+
+/// Method constants (computed once).
+struct Consts {
+    c: [f64; 3],
+    a: [[f64; 3]; 3],
+    gamma: f64,
+    alpha: f64,
+    beta: f64,
+    t: [[f64; 3]; 3],
+    ti: [[f64; 3]; 3],
+    e: [f64; 3],
+}
+
+fn consts() -> &'static Consts {
+    static C: OnceLock<Consts> = OnceLock::new();
+    C.get_or_init(|| {
+        let s6 = 6f64.sqrt();
+        let a = [
+            [
+                (88.0 - 7.0 * s6) / 360.0,
+                (296.0 - 169.0 * s6) / 1800.0,
+                (-2.0 + 3.0 * s6) / 225.0,
+            ],
+            [
+                (296.0 + 169.0 * s6) / 1800.0,
+                (88.0 + 7.0 * s6) / 360.0,
+                (-2.0 - 3.0 * s6) / 225.0,
+            ],
+            [(16.0 - s6) / 36.0, (16.0 + s6) / 36.0, 1.0 / 9.0],
+        ];
+        let ainv = inv3(&a);
+        // Eigenvalues of A^{-1} in closed form (Hairer & Wanner): real gamma, pair alpha +- i beta.
+        let c81 = 81f64.cbrt();
+        let c9 = 9f64.cbrt();
+        let gamma = 30.0 / (6.0 + c81 - c9);
+        let (al, be) = ((12.0 - c81 + c9) / 60.0, (c81 + c9) * 3f64.sqrt() / 60.0);
+        let cno = al * al + be * be;
+        let (alpha, beta) = (al / cno, be / cno);
+        // Real eigenvector w of gamma and complex eigenvector v of alpha + i beta, as cross
+        // products of two rows of (A^{-1} - lambda I); T = [w, Re v, -Im v].
+        let w = null_vector_real(&ainv, gamma);
+        let v = null_vector_complex(&ainv, Complex64::new(alpha, beta));
+        let t = [
+            [w[0], v[0].re, -v[0].im],
+            [w[1], v[1].re, -v[1].im],
+            [w[2], v[2].re, -v[2].im],
+        ];
+        let ti = inv3(&t);
+        let e = [
+            -(13.0 + 7.0 * s6) / 3.0,
+            (-13.0 + 7.0 * s6) / 3.0,
+            -1.0 / 3.0,
+        ];
+        Consts {
+            c: [(4.0 - s6) / 10.0, (4.0 + s6) / 10.0, 1.0],
+            a,
+            gamma,
+            alpha,
+            beta,
+            t,
+            ti,
+            e,
+        }
+    })
+}
+
+fn inv3(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let mut r = [[0.0; 3]; 3];
+    for (i, row) in r.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            // cofactor of (j, i)
+            let (r0, r1) = ((j + 1) % 3, (j + 2) % 3);
+            let (c0, c1) = ((i + 1) % 3, (i + 2) % 3);
+            *v = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det;
+        }
+    }
+    r
+}
+
+fn null_vector_real(m: &[[f64; 3]; 3], lambda: f64) -> [f64; 3] {
+    let r0 = [m[0][0] - lambda, m[0][1], m[0][2]];
+    let r1 = [m[1][0], m[1][1] - lambda, m[1][2]];
+    [
+        r0[1] * r1[2] - r0[2] * r1[1],
+        r0[2] * r1[0] - r0[0] * r1[2],
+        r0[0] * r1[1] - r0[1] * r1[0],
+    ]
+}
+
+fn null_vector_complex(m: &[[f64; 3]; 3], lambda: Complex64) -> [Complex64; 3] {
+    let c = |v: f64| Complex64::new(v, 0.0);
+    let r0 = [c(m[0][0]) - lambda, c(m[0][1]), c(m[0][2])];
+    let r1 = [c(m[1][0]), c(m[1][1]) - lambda, c(m[1][2])];
+    [
+        r0[1] * r1[2] - r0[2] * r1[1],
+        r0[2] * r1[0] - r0[0] * r1[2],
+        r0[0] * r1[1] - r0[1] * r1[0],
+    ]
+}
+
+/// The Radau IIA integrator and its complete state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Radau5 {
+    /// Tolerances in force.
+    pub tol: Tolerances,
+    t: f64,
+    y: Vec<f64>,
+    q: Vec<f64>,
+    h: f64,
+    /// `f(t, y)` and `g(t, y)` at the current point (valid unless `fresh`).
+    f0: Vec<f64>,
+    g0: Vec<f64>,
+    fresh: bool,
+    /// Stage increments of the last accepted step (for the Newton predictor).
+    z_last: [Vec<f64>; 3],
+    h_last: f64,
+    have_last: bool,
+    /// Gustafsson controller memory.
+    h_acc: f64,
+    err_acc: f64,
+    stats: Stats,
+    // Work storage (part of the state only for convenience; contents are scratch).
+    jac: Jacobian,
+    m_real: NewtonMatrix<f64>,
+    m_cplx: NewtonMatrix<Complex64>,
+    scale: Vec<f64>,
+}
+
+impl Radau5 {
+    /// An integrator for `sys` starting at `(t0, y0)` with quadratures `q0`.
+    pub fn new<S: StiffSystem>(
+        sys: &S,
+        t0: f64,
+        y0: Vec<f64>,
+        q0: Vec<f64>,
+        tol: Tolerances,
+    ) -> Self {
+        let (nh, nb) = (sys.n_head(), sys.n_body());
+        let (kl, ku) = sys.bandwidths();
+        let n = nh + nb;
+        debug_assert_eq!(y0.len(), n);
+        debug_assert_eq!(q0.len(), sys.n_quad());
+        let jac = Jacobian::new(nh, nb, kl, ku);
+        let nq = q0.len();
+        let mut scale = vec![1.0; n + nq];
+        sys.scales(&mut scale);
+        Radau5 {
+            tol,
+            t: t0,
+            h: tol.h_init,
+            f0: vec![0.0; n],
+            g0: vec![0.0; nq],
+            fresh: true,
+            z_last: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            h_last: 0.0,
+            have_last: false,
+            h_acc: 0.0,
+            err_acc: 0.0,
+            stats: Stats::default(),
+            m_real: NewtonMatrix::new(&jac),
+            m_cplx: NewtonMatrix::new(&jac),
+            jac,
+            scale,
+            y: y0,
+            q: q0,
+        }
+    }
+
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+    /// Current state.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+    /// Current quadratures.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+    /// Counters.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+    /// Step size the controller proposes next.
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// Overwrite the state (e.g. after an event); implies a restart.
+    pub fn set_state(&mut self, t: f64, y: &[f64], q: &[f64]) {
+        self.t = t;
+        self.y.copy_from_slice(y);
+        self.q.copy_from_slice(q);
+        self.restart();
+    }
+
+    /// Forget the step history: call at a discontinuity of the right-hand side (an
+    /// excitation switch, a jump of an input). The next step starts at `h_init`.
+    pub fn restart(&mut self) {
+        self.fresh = true;
+        self.have_last = false;
+        self.h = self.tol.h_init;
+        self.h_acc = 0.0;
+        self.err_acc = 0.0;
+    }
+
+    fn norm(&self, v: &[f64], ya: &[f64], yb: &[f64], offset: usize) -> f64 {
+        let mut s = 0.0;
+        for (i, vi) in v.iter().enumerate() {
+            let k = i + offset;
+            let sc = self.tol.atol * self.scale[k] + self.tol.rtol * ya[i].abs().max(yb[i].abs());
+            let r = vi / sc;
+            s += r * r;
+        }
+        s
+    }
+
+    /// Advance to exactly `t_end` (steps are truncated to land on it). The system's inputs
+    /// must be smooth on `(t, t_end)`; put discontinuities at interval ends and call
+    /// [`Radau5::restart`] there.
+    pub fn advance_to<S: StiffSystem>(&mut self, sys: &S, t_end: f64) -> crate::Result<()> {
+        let n = self.y.len();
+        let nq = self.q.len();
+        if !(t_end >= self.t) {
+            return Err(crate::Error::Integration {
+                t: self.t,
+                message: format!("cannot integrate backwards to t = {t_end}"),
+            });
+        }
+        if self.fresh {
+            sys.rhs(self.t, &self.y, &mut self.f0, Some(&mut self.g0));
+            self.stats.rhs_evals += 1;
+            self.fresh = false;
+        }
+        let k = consts();
+        let uround = 1e-16;
+        let fnewt = (10.0 * uround / self.tol.rtol).max(self.tol.rtol.sqrt().min(0.03));
+        let mut z = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut w = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut f = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut gq = [vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]];
+        let mut ytmp = vec![0.0; n];
+        let mut r1 = vec![0.0; n];
+        let mut rc = vec![Complex64::new(0.0, 0.0); n];
+        let mut reject_streak = 0u32;
+        let mut last_rejected = false;
+
+        while self.t < t_end {
+            let remaining = t_end - self.t;
+            if remaining <= 1e-14 * t_end.abs().max(1.0) {
+                self.t = t_end;
+                break;
+            }
+            let mut h = self.h.min(self.tol.h_max);
+            let last = h >= remaining * (1.0 - 1e-12);
+            if last {
+                h = remaining;
+            } else if h > 0.5 * remaining {
+                // Avoid a tiny final step: split what is left in two.
+                h = 0.5 * remaining;
+            }
+            if h < 1e-14 * self.t.abs().max(1.0) {
+                return Err(crate::Error::Integration {
+                    t: self.t,
+                    message: format!("step size underflow (h = {h:e})"),
+                });
+            }
+
+            // Jacobian and the two factorisations.
+            sys.jacobian(self.t, &self.y, &mut self.jac);
+            self.stats.jac_evals += 1;
+            let fac1 = k.gamma / h;
+            let fac2 = Complex64::new(k.alpha / h, k.beta / h);
+            if !self.m_real.factor(fac1, &self.jac) || !self.m_cplx.factor(fac2, &self.jac) {
+                self.stats.newton_failures += 1;
+                self.h = 0.5 * h;
+                continue;
+            }
+
+            // Starting values: extrapolate the last collocation polynomial, or zero.
+            if self.have_last && !last_rejected {
+                let ratio = h / self.h_last;
+                for i in 0..3 {
+                    let tau = 1.0 + k.c[i] * ratio;
+                    let l = lagrange4(k.c, tau);
+                    for j in 0..n {
+                        z[i][j] = l[1] * self.z_last[0][j]
+                            + l[2] * self.z_last[1][j]
+                            + l[3] * self.z_last[2][j]
+                            - self.z_last[2][j];
+                    }
+                }
+            } else {
+                for zi in z.iter_mut() {
+                    zi.iter_mut().for_each(|v| *v = 0.0);
+                }
+            }
+            for i in 0..3 {
+                for j in 0..n {
+                    w[i][j] = k.ti[i][0] * z[0][j] + k.ti[i][1] * z[1][j] + k.ti[i][2] * z[2][j];
+                }
+            }
+
+            // Simplified Newton.
+            let mut converged = false;
+            let mut dyno_old = 0.0;
+            let mut theta: f64 = 1.0;
+            let mut faccon: f64 = 1.0;
+            for it in 0..7 {
+                for i in 0..3 {
+                    for j in 0..n {
+                        ytmp[j] = self.y[j] + z[i][j];
+                    }
+                    sys.rhs(self.t + k.c[i] * h, &ytmp, &mut f[i], None);
+                }
+                self.stats.rhs_evals += 3;
+                if f.iter().flatten().any(|v| !v.is_finite()) {
+                    break;
+                }
+                for j in 0..n {
+                    let tf = |r: usize| {
+                        k.ti[r][0] * f[0][j] + k.ti[r][1] * f[1][j] + k.ti[r][2] * f[2][j]
+                    };
+                    r1[j] = tf(0) - fac1 * w[0][j];
+                    let re = tf(1) - (fac2.re * w[1][j] - fac2.im * w[2][j]);
+                    let im = tf(2) - (fac2.im * w[1][j] + fac2.re * w[2][j]);
+                    rc[j] = Complex64::new(re, im);
+                }
+                self.m_real.solve(&mut r1);
+                self.m_cplx.solve(&mut rc);
+                let mut dyno = 0.0;
+                for j in 0..n {
+                    let sc = self.tol.atol * self.scale[j] + self.tol.rtol * self.y[j].abs();
+                    dyno +=
+                        (r1[j] / sc).powi(2) + (rc[j].re / sc).powi(2) + (rc[j].im / sc).powi(2);
+                }
+                let dyno = (dyno / (3 * n).max(1) as f64).sqrt();
+                if it > 0 {
+                    theta = dyno / dyno_old;
+                    if theta >= 0.99 {
+                        break;
+                    }
+                    faccon = theta / (1.0 - theta);
+                }
+                dyno_old = dyno.max(uround);
+                for j in 0..n {
+                    w[0][j] += r1[j];
+                    w[1][j] += rc[j].re;
+                    w[2][j] += rc[j].im;
+                }
+                for i in 0..3 {
+                    for j in 0..n {
+                        z[i][j] = k.t[i][0] * w[0][j] + k.t[i][1] * w[1][j] + k.t[i][2] * w[2][j];
+                    }
+                }
+                if faccon * dyno <= fnewt || dyno == 0.0 || (n == 0) {
+                    converged = true;
+                    break;
+                }
+            }
+            if !converged {
+                self.stats.newton_failures += 1;
+                self.have_last = false;
+                last_rejected = true;
+                self.h = 0.5 * h;
+                reject_streak += 1;
+                if reject_streak > 60 {
+                    return Err(crate::Error::Integration {
+                        t: self.t,
+                        message: "Newton iteration does not converge".into(),
+                    });
+                }
+                continue;
+            }
+
+            // Quadratures at the converged stages.
+            for i in 0..3 {
+                for j in 0..n {
+                    ytmp[j] = self.y[j] + z[i][j];
+                }
+                sys.rhs(self.t + k.c[i] * h, &ytmp, &mut f[i], Some(&mut gq[i]));
+            }
+            self.stats.rhs_evals += 3;
+
+            // Error estimate (state: filtered; quadratures: plain embedded difference).
+            for j in 0..n {
+                r1[j] = self.f0[j] + (k.e[0] * z[0][j] + k.e[1] * z[1][j] + k.e[2] * z[2][j]) / h;
+            }
+            self.m_real.solve(&mut r1);
+            for j in 0..n {
+                ytmp[j] = self.y[j] + z[2][j];
+            }
+            let mut err_sq = self.norm(&r1, &self.y, &ytmp, 0);
+            // Quadrature stage increments Zq = h A G and their embedded error.
+            let mut qerr = vec![0.0; nq];
+            let mut qnew = vec![0.0; nq];
+            for m in 0..nq {
+                let zq: [f64; 3] = std::array::from_fn(|i| {
+                    h * (k.a[i][0] * gq[0][m] + k.a[i][1] * gq[1][m] + k.a[i][2] * gq[2][m])
+                });
+                qerr[m] =
+                    (self.g0[m] * h + k.e[0] * zq[0] + k.e[1] * zq[1] + k.e[2] * zq[2]) / k.gamma;
+                qnew[m] = self.q[m] + zq[2];
+            }
+            err_sq += self.norm(&qerr, &self.q, &qnew, n);
+            let mut err = (err_sq / (n + nq).max(1) as f64).sqrt().max(1e-10);
+            if err >= 1.0 && (self.stats.accepted == 0 || last_rejected || !self.have_last) {
+                // Second filtering for the first / post-rejection step (Hairer & Wanner).
+                for j in 0..n {
+                    ytmp[j] = self.y[j] + r1[j];
+                }
+                let mut fe = vec![0.0; n];
+                sys.rhs(self.t, &ytmp, &mut fe, None);
+                self.stats.rhs_evals += 1;
+                for j in 0..n {
+                    r1[j] = fe[j] + (k.e[0] * z[0][j] + k.e[1] * z[1][j] + k.e[2] * z[2][j]) / h;
+                }
+                self.m_real.solve(&mut r1);
+                for j in 0..n {
+                    ytmp[j] = self.y[j] + z[2][j];
+                }
+                let e2 = self.norm(&r1, &self.y, &ytmp, 0) + self.norm(&qerr, &self.q, &qnew, n);
+                err = (e2 / (n + nq).max(1) as f64).sqrt().max(1e-10);
+            }
+            if !err.is_finite() {
+                err = 1e6;
+            }
+
+            // Step size proposal (Hairer's safety factor depending on Newton effort).
+            let safe = 0.9;
+            let fac = safe;
+            let mut quot = (err.powf(0.25) / fac).clamp(1.0 / 8.0, 5.0);
+            let mut hnew = h / quot;
+            if err < 1.0 {
+                // Accept.
+                if self.stats.accepted > 0 && self.h_acc > 0.0 && !last_rejected {
+                    let facgus = (self.h_acc / h) * (err * err / self.err_acc).powf(0.25) / safe;
+                    let facgus = facgus.clamp(1.0 / 8.0, 5.0);
+                    quot = quot.max(facgus);
+                    hnew = h / quot;
+                }
+                self.h_acc = h;
+                self.err_acc = err.max(1e-2);
+                self.t += h;
+                if last {
+                    self.t = t_end;
+                }
+                self.y.copy_from_slice(&ytmp);
+                self.q.copy_from_slice(&qnew);
+                self.f0.copy_from_slice(&f[2]);
+                self.g0.copy_from_slice(&gq[2]);
+                for i in 0..3 {
+                    self.z_last[i].copy_from_slice(&z[i]);
+                }
+                self.h_last = h;
+                self.have_last = true;
+                self.stats.accepted += 1;
+                reject_streak = 0;
+                if last_rejected {
+                    hnew = hnew.min(h);
+                }
+                last_rejected = false;
+                self.h = hnew.min(self.tol.h_max);
+                if self.y.iter().any(|v| !v.is_finite()) {
+                    return Err(crate::Error::Integration {
+                        t: self.t,
+                        message: "state became non-finite".into(),
+                    });
+                }
+            } else {
+                self.stats.rejected += 1;
+                reject_streak += 1;
+                last_rejected = true;
+                self.h = if self.stats.accepted == 0 {
+                    0.1 * h
+                } else {
+                    hnew
+                };
+                if reject_streak > 60 {
+                    return Err(crate::Error::Integration {
+                        t: self.t,
+                        message: format!("error test failed repeatedly (err = {err:e}, h = {h:e})"),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Lagrange basis values at `tau` for the nodes `(0, c1, c2, c3)`.
+fn lagrange4(c: [f64; 3], tau: f64) -> [f64; 4] {
+    let nodes = [0.0, c[0], c[1], c[2]];
+    std::array::from_fn(|i| {
+        let mut l = 1.0;
+        for (j, nj) in nodes.iter().enumerate() {
+            if j != i {
+                l *= (tau - nj) / (nodes[i] - nj);
+            }
+        }
+        l
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radau_constants_satisfy_order_and_eigen_conditions() {
+        let k = consts();
+        for i in 0..3 {
+            for q in 1..=3 {
+                let lhs: f64 = (0..3).map(|j| k.a[i][j] * k.c[j].powi(q - 1)).sum();
+                assert!(
+                    (lhs - k.c[i].powi(q) / q as f64).abs() < 1e-14,
+                    "C({q}) row {i}"
+                );
+            }
+        }
+        // T^{-1} A^{-1} T = diag(gamma, [[alpha, -beta], [beta, alpha]])
+        let ainv = inv3(&k.a);
+        let mut lam = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                for p in 0..3 {
+                    for r in 0..3 {
+                        lam[i][j] += k.ti[i][p] * ainv[p][r] * k.t[r][j];
+                    }
+                }
+            }
+        }
+        let want = [
+            [k.gamma, 0.0, 0.0],
+            [0.0, k.alpha, -k.beta],
+            [0.0, k.beta, k.alpha],
+        ];
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((lam[i][j] - want[i][j]).abs() < 1e-12, "{lam:?}");
+            }
+        }
+        assert!((k.gamma - 3.637834252744496).abs() < 1e-12);
+        assert!((k.alpha - 2.681082873627752).abs() < 1e-12);
+        assert!((k.beta - 3.050430199247410).abs() < 1e-12);
+    }
+
+    /// Prothero-Robinson: y' = -lambda (y - sin t) + cos t, y = sin t; plus a quadrature
+    /// q' = y (q = 1 - cos t) and a non-stiff second component.
+    struct Pr {
+        lambda: f64,
+    }
+    impl StiffSystem for Pr {
+        fn n_head(&self) -> usize {
+            0
+        }
+        fn n_body(&self) -> usize {
+            2
+        }
+        fn bandwidths(&self) -> (usize, usize) {
+            (1, 1)
+        }
+        fn n_quad(&self) -> usize {
+            1
+        }
+        fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>) {
+            dy[0] = -self.lambda * (y[0] - t.sin()) + t.cos();
+            dy[1] = y[0];
+            if let Some(g) = g {
+                g[0] = y[0];
+            }
+        }
+        fn jacobian(&self, _t: f64, _y: &[f64], jac: &mut Jacobian) {
+            jac.clear();
+            jac.body.set(0, 0, -self.lambda);
+            jac.body.set(1, 0, 1.0);
+        }
+        fn scales(&self, s: &mut [f64]) {
+            s.iter_mut().for_each(|v| *v = 1.0);
+        }
+    }
+
+    #[test]
+    fn prothero_robinson_stiff_and_nonstiff() {
+        for &lambda in &[1.0, 1e4, 1e9] {
+            let sys = Pr { lambda };
+            let tol = Tolerances {
+                rtol: 1e-9,
+                atol: 1e-9,
+                h_max: 1.0,
+                h_init: 1e-4,
+            };
+            let mut r = Radau5::new(&sys, 0.0, vec![0.0, 0.0], vec![0.0], tol);
+            for k in 1..=10 {
+                r.advance_to(&sys, k as f64).unwrap();
+            }
+            let t: f64 = 10.0;
+            assert!(
+                (r.y()[0] - t.sin()).abs() < 1e-7,
+                "lambda {lambda}: {}",
+                r.y()[0]
+            );
+            assert!((r.y()[1] - (1.0 - t.cos())).abs() < 1e-7);
+            assert!((r.q()[0] - (1.0 - t.cos())).abs() < 1e-7);
+            assert!(r.stats().accepted < 2000, "{:?}", r.stats());
+        }
+    }
+
+    /// Van der Pol in Hairer's stiff scaling (eps = 1e-6) on [0, 2]: compare against a tight-tolerance run.
+    struct Vdp;
+    impl StiffSystem for Vdp {
+        fn n_head(&self) -> usize {
+            0
+        }
+        fn n_body(&self) -> usize {
+            2
+        }
+        fn bandwidths(&self) -> (usize, usize) {
+            (1, 1)
+        }
+        fn n_quad(&self) -> usize {
+            0
+        }
+        fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64], _g: Option<&mut [f64]>) {
+            let eps = 1e-6;
+            dy[0] = y[1];
+            dy[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / eps;
+        }
+        fn jacobian(&self, _t: f64, y: &[f64], jac: &mut Jacobian) {
+            let eps = 1e-6;
+            jac.clear();
+            jac.body.set(0, 1, 1.0);
+            jac.body.set(1, 0, (-2.0 * y[0] * y[1] - 1.0) / eps);
+            jac.body.set(1, 1, (1.0 - y[0] * y[0]) / eps);
+        }
+        fn scales(&self, s: &mut [f64]) {
+            s.iter_mut().for_each(|v| *v = 1.0);
+        }
+    }
+
+    #[test]
+    fn van_der_pol_converges_with_tolerance() {
+        let run = |rtol: f64| {
+            let tol = Tolerances {
+                rtol,
+                atol: rtol,
+                h_max: 1.0,
+                h_init: 1e-6,
+            };
+            let mut r = Radau5::new(&Vdp, 0.0, vec![2.0, -0.66], vec![], tol);
+            r.advance_to(&Vdp, 2.0).unwrap();
+            (r.y()[0], r.stats())
+        };
+        let (reference, _) = run(1e-11);
+        let (coarse, s6) = run(1e-6);
+        let (fine, _) = run(1e-8);
+        assert!((coarse - reference).abs() < 1e-3, "{coarse} vs {reference}");
+        assert!((fine - reference).abs() < (coarse - reference).abs().max(1e-7));
+        eprintln!("vdp rtol 1e-6: {s6:?}");
+        assert!(s6.accepted < 1000, "{s6:?}");
+    }
+}

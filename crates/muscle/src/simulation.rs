@@ -1,0 +1,84 @@
+//! A running simulation: the model, its integrator state, and drivers that step through
+//! excitation switches. The whole value is `Clone` (save/restore of the FMU).
+
+use crate::chain::{Chain, Motion, Observation};
+use crate::excitation::SquareWave;
+use crate::integrate::{Radau5, Stats, Tolerances};
+use crate::Result;
+
+/// Model + integrator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    chain: Chain,
+    integ: Radau5,
+}
+
+impl Simulation {
+    /// Start at `t0` with activation `a0` (state from [`Chain::initial_state`]).
+    pub fn new(chain: Chain, t0: f64, a0: f64, tol: Tolerances) -> Self {
+        let y0 = chain.initial_state(t0, a0);
+        let q0 = vec![0.0; crate::chain::quad::N];
+        let integ = Radau5::new(&chain, t0, y0, q0, tol);
+        Simulation { chain, integ }
+    }
+
+    /// The model.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.integ.t()
+    }
+    /// Current state vector.
+    pub fn y(&self) -> &[f64] {
+        self.integ.y()
+    }
+    /// Current quadratures (see [`crate::chain::quad`]).
+    pub fn q(&self) -> &[f64] {
+        self.integ.q()
+    }
+    /// Integrator counters.
+    pub fn stats(&self) -> Stats {
+        self.integ.stats()
+    }
+    /// Observe the current state.
+    pub fn observe(&self) -> Observation {
+        self.chain
+            .observe(self.integ.t(), self.integ.y(), self.integ.q())
+    }
+
+    /// Set the excitation; a change is a discontinuity, so the integrator restarts.
+    pub fn set_excitation(&mut self, u: f64) -> Result<()> {
+        if u != self.chain.excitation() {
+            self.chain.set_excitation(u)?;
+            self.integ.restart();
+        }
+        Ok(())
+    }
+
+    /// Replace the prescribed end motion (restarts the integrator if `restart`).
+    pub fn set_motion(&mut self, motion: Motion, restart: bool) -> Result<()> {
+        self.chain.set_motion(motion)?;
+        if restart {
+            self.integ.restart();
+        }
+        Ok(())
+    }
+
+    /// Advance to `t_end` with the current inputs.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<()> {
+        self.integ.advance_to(&self.chain, t_end)
+    }
+
+    /// Advance to `t_end` under a square-wave excitation, stopping at every switch.
+    pub fn advance_with(&mut self, exc: &SquareWave, t_end: f64) -> Result<()> {
+        while self.t() < t_end {
+            let t0 = self.t();
+            let t1 = exc.next_switch(t0).min(t_end);
+            self.set_excitation(exc.value_between(t0, t1))?;
+            self.advance_to(t1)?;
+        }
+        Ok(())
+    }
+}
