@@ -20,8 +20,12 @@ pub struct CycleOptions {
     pub max_cycles: usize,
     /// Run at least this many cycles.
     pub min_cycles: usize,
-    /// Steady when `|W_k - W_{k-1}| <= rtol max(|W_k|, 1e-6 F0 l0)`.
+    /// Steady when `|W_k - W_{k-1}| <= rtol max(|W_k|, 1e-3 F0 l0)` ...
     pub steady_rtol: f64,
+    /// ... and the state is periodic: `max_i |y_i(t_k) - y_i(t_{k-1})| / scale_i <= periodic_tol`
+    /// (positions scaled by `l0 / N`, velocities by `l0 edot0 / N`, activation by 1). This
+    /// catches point masses that keep ringing while the work per cycle looks settled.
+    pub periodic_tol: f64,
     /// Samples recorded over the last cycle (0: none).
     pub samples: usize,
     /// Fail (instead of returning a flagged result) when no steady state is reached.
@@ -33,7 +37,8 @@ impl Default for CycleOptions {
         CycleOptions {
             max_cycles: 60,
             min_cycles: 3,
-            steady_rtol: 1e-7,
+            steady_rtol: 1e-5,
+            periodic_tol: 1e-4,
             samples: 200,
             require_steady: true,
         }
@@ -76,6 +81,8 @@ pub struct CycleRun {
     pub steady: bool,
     /// Work of every cycle (J).
     pub work_history: Vec<f64>,
+    /// Periodicity defect of every cycle (see [`CycleOptions::periodic_tol`]).
+    pub periodicity_history: Vec<f64>,
     /// The last cycle.
     pub last: CycleSummary,
     /// Samples over the last cycle (including both ends).
@@ -87,14 +94,25 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
     exc.validate()?;
     let period = exc.period();
     let d = *sim.chain().derived();
-    let w_floor = 1e-6 * d.f0 * d.l0;
+    let w_floor = 1e-3 * d.f0 * d.l0;
+    let n_seg = sim.chain().n_segments() as f64;
+    let edot0 = sim.chain().params().max_strain_rate;
+    let y_scale: Vec<f64> = (0..sim.y().len())
+        .map(|i| match i {
+            0 => 1.0,
+            i if i % 2 == 1 => d.l0 / n_seg,
+            _ => d.l0 * edot0 / n_seg,
+        })
+        .collect();
     let mut history = Vec::new();
+    let mut periodicity = Vec::new();
     let mut steady = false;
     let mut cycles = 0;
     let mut last_start = sim.observe();
     let mut trace = Vec::new();
     while cycles < opts.max_cycles {
         let start = sim.observe();
+        let y_start = sim.y().to_vec();
         let t0 = start.t;
         let final_candidate = cycles + 1 >= opts.min_cycles;
         trace.clear();
@@ -117,11 +135,21 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
             )));
         }
         history.push(w);
+        let defect = sim
+            .y()
+            .iter()
+            .zip(&y_start)
+            .zip(&y_scale)
+            .map(|((a, b), s)| (a - b).abs() / s)
+            .fold(0.0, f64::max);
+        periodicity.push(defect);
         cycles += 1;
         last_start = start;
         if cycles >= opts.min_cycles && history.len() >= 2 {
             let prev = history[history.len() - 2];
-            if (w - prev).abs() <= opts.steady_rtol * w.abs().max(w_floor) {
+            if (w - prev).abs() <= opts.steady_rtol * w.abs().max(w_floor)
+                && defect <= opts.periodic_tol
+            {
                 steady = true;
                 break;
             }
@@ -134,9 +162,18 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
         } else {
             f64::NAN
         };
+        let p = sim.chain().params();
+        let hint = if p.n_masses > 1 && p.damping == 0.0 && exc.amplitude == 0.0 {
+            "; this is a passive cycle without damping: the point masses ring at high frequency \
+             and never settle (thesis section 4.4.3); set damping > 0 (Chapter 6 uses d = 0.08)"
+        } else {
+            ""
+        };
         return Err(Error::Simulation(format!(
-            "no steady state after {cycles} cycles: the work per cycle still changes by {change:e} J (last {:e} J)",
-            history.last().copied().unwrap_or(f64::NAN)
+            "no steady state after {cycles} cycles: the work per cycle still changes by {change:e} J \
+             (last {:e} J) and the state repeats only to {:.2e} (scaled){hint}",
+            history.last().copied().unwrap_or(f64::NAN),
+            periodicity.last().copied().unwrap_or(f64::NAN),
         )));
     }
     let end = sim.observe();
@@ -145,6 +182,7 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
         cycles,
         steady,
         work_history: history,
+        periodicity_history: periodicity,
         last,
         trace,
     })

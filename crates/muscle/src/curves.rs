@@ -168,7 +168,8 @@ impl Segment {
             if !(next >= lo && next <= hi) {
                 next = 0.5 * (lo + hi);
             }
-            if (next - t).abs() <= 1e-15 || hi - lo <= 1e-15 {
+            // Quadratic convergence: after a step below 1e-8 the error is ~1e-16.
+            if (next - t).abs() <= 1e-8 || hi - lo <= 1e-15 {
                 return next;
             }
             t = next;
@@ -178,7 +179,7 @@ impl Segment {
 }
 
 /// Entries of the per-segment table of `t(x)` that seeds the Newton inversion.
-const GUESS_TABLE: usize = 33;
+const GUESS_TABLE: usize = 257;
 
 /// A composite cubic Bezier curve `y(x)` with its extrapolation rules.
 #[derive(Debug, Clone, PartialEq)]

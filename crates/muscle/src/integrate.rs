@@ -75,8 +75,8 @@ pub struct Tolerances {
 impl Default for Tolerances {
     fn default() -> Self {
         Tolerances {
-            rtol: 1e-7,
-            atol: 1e-7,
+            rtol: 1e-6,
+            atol: 1e-6,
             h_max: 0.05,
             h_init: 1e-5,
         }
@@ -92,10 +92,12 @@ pub struct Stats {
     pub rejected: u64,
     /// Right-hand side evaluations.
     pub rhs_evals: u64,
-    /// Jacobian evaluations (= LU factorisations of both Newton matrices).
+    /// Jacobian evaluations.
     pub jac_evals: u64,
     /// Newton iterations that failed to converge (step halved).
     pub newton_failures: u64,
+    /// LU factorisations (of both Newton matrices).
+    pub factorizations: u64,
 }
 
 /// Method constants (computed once).
@@ -226,6 +228,49 @@ pub struct Radau5 {
     m_real: NewtonMatrix<f64>,
     m_cplx: NewtonMatrix<Complex64>,
     scale: Vec<f64>,
+    /// Newton bookkeeping carried between steps (RADAU5's FACCON, CALJAC).
+    faccon: f64,
+    need_jac: bool,
+    jac_fresh: bool,
+    h_fact: f64,
+    work: Work,
+}
+
+/// Scratch vectors of one step (no meaning between calls).
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Work {
+    z: [Vec<f64>; 3],
+    w: [Vec<f64>; 3],
+    f: [Vec<f64>; 3],
+    gq: [Vec<f64>; 3],
+    ytmp: Vec<f64>,
+    r1: Vec<f64>,
+    rc: Vec<Complex64>,
+    qerr: Vec<f64>,
+    qnew: Vec<f64>,
+    fe: Vec<f64>,
+}
+
+impl Work {
+    fn resize(&mut self, n: usize, nq: usize) {
+        for v in self
+            .z
+            .iter_mut()
+            .chain(self.w.iter_mut())
+            .chain(self.f.iter_mut())
+        {
+            v.resize(n, 0.0);
+        }
+        for v in self.gq.iter_mut() {
+            v.resize(nq, 0.0);
+        }
+        self.ytmp.resize(n, 0.0);
+        self.r1.resize(n, 0.0);
+        self.rc.resize(n, Complex64::new(0.0, 0.0));
+        self.fe.resize(n, 0.0);
+        self.qerr.resize(nq, 0.0);
+        self.qnew.resize(nq, 0.0);
+    }
 }
 
 impl Radau5 {
@@ -263,6 +308,11 @@ impl Radau5 {
             m_cplx: NewtonMatrix::new(&jac),
             jac,
             scale,
+            work: Work::default(),
+            faccon: 1.0,
+            need_jac: true,
+            jac_fresh: false,
+            h_fact: 0.0,
             y: y0,
             q: q0,
         }
@@ -305,6 +355,9 @@ impl Radau5 {
         self.h = self.tol.h_init;
         self.h_acc = 0.0;
         self.err_acc = 0.0;
+        self.need_jac = true;
+        self.h_fact = 0.0;
+        self.faccon = 1.0;
     }
 
     fn norm(&self, v: &[f64], ya: &[f64], yb: &[f64], offset: usize) -> f64 {
@@ -335,16 +388,38 @@ impl Radau5 {
             self.stats.rhs_evals += 1;
             self.fresh = false;
         }
-        let k = consts();
         let uround = 1e-16;
         let fnewt = (10.0 * uround / self.tol.rtol).max(self.tol.rtol.sqrt().min(0.03));
-        let mut z = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let mut w = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let mut f = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let mut gq = [vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]];
-        let mut ytmp = vec![0.0; n];
-        let mut r1 = vec![0.0; n];
-        let mut rc = vec![Complex64::new(0.0, 0.0); n];
+        let mut work = std::mem::take(&mut self.work);
+        work.resize(n, nq);
+        let result = self.steps(sys, t_end, fnewt, &mut work);
+        self.work = work;
+        result
+    }
+
+    fn steps<S: StiffSystem>(
+        &mut self,
+        sys: &S,
+        t_end: f64,
+        fnewt: f64,
+        work: &mut Work,
+    ) -> crate::Result<()> {
+        let n = self.y.len();
+        let nq = self.q.len();
+        let k = consts();
+        let uround = 1e-16;
+        let Work {
+            z,
+            w,
+            f,
+            gq,
+            ytmp,
+            r1,
+            rc,
+            qerr,
+            qnew,
+            fe,
+        } = work;
         let mut reject_streak = 0u32;
         let mut last_rejected = false;
 
@@ -369,15 +444,27 @@ impl Radau5 {
                 });
             }
 
-            // Jacobian and the two factorisations.
-            sys.jacobian(self.t, &self.y, &mut self.jac);
-            self.stats.jac_evals += 1;
+            // Jacobian (reused while Newton contracts fast) and the two factorisations
+            // (reused while h is unchanged), as in RADAU5.
+            if self.need_jac {
+                sys.jacobian(self.t, &self.y, &mut self.jac);
+                self.stats.jac_evals += 1;
+                self.need_jac = false;
+                self.jac_fresh = true;
+                self.h_fact = 0.0;
+            }
             let fac1 = k.gamma / h;
             let fac2 = Complex64::new(k.alpha / h, k.beta / h);
-            if !self.m_real.factor(fac1, &self.jac) || !self.m_cplx.factor(fac2, &self.jac) {
-                self.stats.newton_failures += 1;
-                self.h = 0.5 * h;
-                continue;
+            if h != self.h_fact {
+                self.stats.factorizations += 1;
+                if !self.m_real.factor(fac1, &self.jac) || !self.m_cplx.factor(fac2, &self.jac) {
+                    self.stats.newton_failures += 1;
+                    self.h = 0.5 * h;
+                    self.h_fact = 0.0;
+                    self.need_jac = !self.jac_fresh;
+                    continue;
+                }
+                self.h_fact = h;
             }
 
             // Starting values: extrapolate the last collocation polynomial, or zero.
@@ -407,14 +494,14 @@ impl Radau5 {
             // Simplified Newton.
             let mut converged = false;
             let mut dyno_old = 0.0;
-            let mut theta: f64 = 1.0;
-            let mut faccon: f64 = 1.0;
+            let mut dyno_last = 0.0;
+            let mut faccon = self.faccon.max(uround).powf(0.8);
             for it in 0..7 {
                 for i in 0..3 {
                     for j in 0..n {
                         ytmp[j] = self.y[j] + z[i][j];
                     }
-                    sys.rhs(self.t + k.c[i] * h, &ytmp, &mut f[i], None);
+                    sys.rhs(self.t + k.c[i] * h, &ytmp, &mut f[i], Some(&mut gq[i]));
                 }
                 self.stats.rhs_evals += 3;
                 if f.iter().flatten().any(|v| !v.is_finite()) {
@@ -429,8 +516,8 @@ impl Radau5 {
                     let im = tf(2) - (fac2.im * w[1][j] + fac2.re * w[2][j]);
                     rc[j] = Complex64::new(re, im);
                 }
-                self.m_real.solve(&mut r1);
-                self.m_cplx.solve(&mut rc);
+                self.m_real.solve(r1);
+                self.m_cplx.solve(rc);
                 let mut dyno = 0.0;
                 for j in 0..n {
                     let sc = self.tol.atol * self.scale[j] + self.tol.rtol * self.y[j].abs();
@@ -438,8 +525,9 @@ impl Radau5 {
                         (r1[j] / sc).powi(2) + (rc[j].re / sc).powi(2) + (rc[j].im / sc).powi(2);
                 }
                 let dyno = (dyno / (3 * n).max(1) as f64).sqrt();
+                dyno_last = dyno;
                 if it > 0 {
-                    theta = dyno / dyno_old;
+                    let theta = dyno / dyno_old;
                     if theta >= 0.99 {
                         break;
                     }
@@ -461,8 +549,11 @@ impl Radau5 {
                     break;
                 }
             }
+            self.faccon = faccon;
             if !converged {
                 self.stats.newton_failures += 1;
+                self.need_jac = !self.jac_fresh;
+                self.faccon = 1.0;
                 self.have_last = false;
                 last_rejected = true;
                 self.h = 0.5 * h;
@@ -476,27 +567,29 @@ impl Radau5 {
                 continue;
             }
 
-            // Quadratures at the converged stages.
-            for i in 0..3 {
-                for j in 0..n {
-                    ytmp[j] = self.y[j] + z[i][j];
+            // The quadrature integrands were evaluated at the iterate before the last Newton
+            // update; if that update was not negligible, re-evaluate them at the converged
+            // stages (their error would otherwise be ~ the update, not ~ the Newton error).
+            if dyno_last > 0.1 && nq > 0 {
+                for i in 0..3 {
+                    for j in 0..n {
+                        ytmp[j] = self.y[j] + z[i][j];
+                    }
+                    sys.rhs(self.t + k.c[i] * h, ytmp, &mut f[i], Some(&mut gq[i]));
                 }
-                sys.rhs(self.t + k.c[i] * h, &ytmp, &mut f[i], Some(&mut gq[i]));
+                self.stats.rhs_evals += 3;
             }
-            self.stats.rhs_evals += 3;
 
             // Error estimate (state: filtered; quadratures: plain embedded difference).
             for j in 0..n {
                 r1[j] = self.f0[j] + (k.e[0] * z[0][j] + k.e[1] * z[1][j] + k.e[2] * z[2][j]) / h;
             }
-            self.m_real.solve(&mut r1);
+            self.m_real.solve(r1);
             for j in 0..n {
                 ytmp[j] = self.y[j] + z[2][j];
             }
             let mut err_sq = self.norm(&r1, &self.y, &ytmp, 0);
             // Quadrature stage increments Zq = h A G and their embedded error.
-            let mut qerr = vec![0.0; nq];
-            let mut qnew = vec![0.0; nq];
             for m in 0..nq {
                 let zq: [f64; 3] = std::array::from_fn(|i| {
                     h * (k.a[i][0] * gq[0][m] + k.a[i][1] * gq[1][m] + k.a[i][2] * gq[2][m])
@@ -512,13 +605,12 @@ impl Radau5 {
                 for j in 0..n {
                     ytmp[j] = self.y[j] + r1[j];
                 }
-                let mut fe = vec![0.0; n];
-                sys.rhs(self.t, &ytmp, &mut fe, None);
+                sys.rhs(self.t, ytmp, fe, None);
                 self.stats.rhs_evals += 1;
                 for j in 0..n {
                     r1[j] = fe[j] + (k.e[0] * z[0][j] + k.e[1] * z[1][j] + k.e[2] * z[2][j]) / h;
                 }
-                self.m_real.solve(&mut r1);
+                self.m_real.solve(r1);
                 for j in 0..n {
                     ytmp[j] = self.y[j] + z[2][j];
                 }
@@ -563,6 +655,10 @@ impl Radau5 {
                     hnew = hnew.min(h);
                 }
                 last_rejected = false;
+                // A fresh Jacobian every step: measured cheaper here than RADAU5's reuse
+                // heuristic, which costs more Newton iterations than it saves.
+                self.jac_fresh = false;
+                self.need_jac = true;
                 self.h = hnew.min(self.tol.h_max);
                 if self.y.iter().any(|v| !v.is_finite()) {
                     return Err(crate::Error::Integration {

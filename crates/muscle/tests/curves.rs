@@ -1,0 +1,237 @@
+//! The intrinsic curves (spec section 1): values, slopes, monotonicity, extrapolation,
+//! continuity, exact integral, TOML loading and rejection of invalid curves.
+
+use approx::assert_relative_eq;
+use muscle::curves::{thesis, BezierCurve, CurveSpec, Extrapolation, MuscleCurves};
+
+/// On-curve control points (segment ends) are reproduced exactly.
+#[test]
+fn values_at_segment_end_points() {
+    let fv = thesis::force_velocity();
+    let fa = thesis::active_force_length();
+    let fp = thesis::passive_force_length();
+    for (c, pts) in [
+        (&fv, vec![(-1.0, 0.0), (0.0, 1.0), (1.0, 1.6)]),
+        (&fa, vec![(0.4, 0.0), (1.0, 1.0), (1.7, 0.0)]),
+        (&fp, vec![(0.7, 0.0), (1.65, 1.1)]),
+    ] {
+        for (x, y) in pts {
+            assert_relative_eq!(c.value(x), y, epsilon = 1e-14);
+        }
+    }
+    assert_eq!(fv.value(0.0), 1.0);
+    assert_eq!(fa.value(1.0), 1.0);
+}
+
+/// Every control point (on- and off-curve) is where the Bezier polygon puts it:
+/// `B(0) = P0`, `B(1) = P3`, `B'(0) = 3 (P1 - P0)`, `B'(1) = 3 (P3 - P2)`.
+#[test]
+fn control_points_define_the_segments() {
+    for c in [
+        thesis::force_velocity(),
+        thesis::active_force_length(),
+        thesis::passive_force_length(),
+        thesis::tendon(),
+    ] {
+        let p = c.spec().points.clone();
+        for i in 0..c.n_segments() {
+            let (p0, p1, p2, p3) = (p[3 * i], p[3 * i + 1], p[3 * i + 2], p[3 * i + 3]);
+            let b0 = c.segment_point(i, 0.0).unwrap();
+            let b1 = c.segment_point(i, 1.0).unwrap();
+            assert_relative_eq!(b0.0, p0[0], epsilon = 1e-15);
+            assert_relative_eq!(b0.1, p0[1], epsilon = 1e-15);
+            assert_relative_eq!(b1.0, p3[0], epsilon = 1e-14);
+            assert_relative_eq!(b1.1, p3[1], epsilon = 1e-14);
+            assert_relative_eq!(
+                c.segment_dxdt(i, 0.0).unwrap(),
+                3.0 * (p1[0] - p0[0]),
+                epsilon = 1e-13
+            );
+            assert_relative_eq!(
+                c.segment_dxdt(i, 1.0).unwrap(),
+                3.0 * (p3[0] - p2[0]),
+                epsilon = 1e-13
+            );
+        }
+    }
+}
+
+#[test]
+fn segments_are_strictly_monotone_in_x() {
+    for c in [
+        thesis::force_velocity(),
+        thesis::active_force_length(),
+        thesis::passive_force_length(),
+        thesis::tendon(),
+    ] {
+        for i in 0..c.n_segments() {
+            for k in 0..=1000 {
+                let t = k as f64 / 1000.0;
+                assert!(
+                    c.segment_dxdt(i, t).unwrap() > 0.0,
+                    "{} segment {i} t {t}",
+                    c.spec().name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn extrapolation_rules() {
+    let fv = thesis::force_velocity();
+    let fa = thesis::active_force_length();
+    let fp = thesis::passive_force_length();
+    assert_eq!(fv.value(-1.5), 0.0);
+    assert_eq!(fv.eval(-1.5).dydx, 0.0);
+    assert_eq!(fv.value(3.0), 1.6);
+    assert_eq!(fa.value(0.2), 0.0);
+    assert_eq!(fa.value(2.0), 0.0);
+    assert_eq!(fp.value(0.5), 0.0);
+    assert_eq!(fp.value(0.7), 0.0);
+    let slope = (1.1 - 0.248418) / (1.65 - 1.29739);
+    assert_relative_eq!(fp.value(2.0), 1.1 + slope * 0.35, epsilon = 1e-14);
+    assert_relative_eq!(fp.eval(1.9).dydx, slope, epsilon = 1e-14);
+    // Tendon: zero when slack, slope 34 beyond the toe, strain at F0 = 0.049.
+    let ft = thesis::tendon();
+    assert_eq!(ft.value(-0.01), 0.0);
+    assert_relative_eq!(ft.eval(0.04).dydx, 34.0, epsilon = 1e-3);
+    let e_at_f0 = 0.0294 + (1.0 - 0.3333) / ((0.3333 - 0.1667) / (0.0294 - 0.0245));
+    assert_relative_eq!(ft.value(e_at_f0), 1.0, epsilon = 1e-12);
+    assert_relative_eq!(e_at_f0, 0.049, epsilon = 1e-4);
+}
+
+/// Analytic slope against central differences, everywhere on each curve.
+#[test]
+fn analytic_slope_matches_finite_difference() {
+    for c in [
+        thesis::force_velocity(),
+        thesis::active_force_length(),
+        thesis::passive_force_length(),
+        thesis::tendon(),
+    ] {
+        let (lo, hi) = c.domain();
+        let joints: Vec<f64> = c.spec().points.iter().step_by(3).map(|p| p[0]).collect();
+        for k in 1..400 {
+            let x = lo + (hi - lo) * k as f64 / 400.0 + 1e-4;
+            let h = 1e-6 * (hi - lo);
+            // Central differences straddling a segment joint see two curvatures.
+            if joints.iter().any(|j| (x - j).abs() < 2.0 * h) {
+                continue;
+            }
+            let fd = (c.value(x + h) - c.value(x - h)) / (2.0 * h);
+            let an = c.eval(x).dydx;
+            assert!(
+                (fd - an).abs() <= 1e-6 * (1.0 + an.abs()),
+                "{} at {x}: {an} vs {fd}",
+                c.spec().name
+            );
+        }
+    }
+}
+
+/// C1 where the spec says so: F_V at v^ = 0; F_A at 0.4, 1, 1.7; F_P at 0.7 and 1.65.
+#[test]
+fn continuity_of_slope() {
+    // Relative jump of the slope across x; the published control points have 6
+    // significant digits, so "C1" holds to ~1e-5 (F_V at 0: 8.655491 vs 8.655537).
+    let slope_jump = |c: &BezierCurve, x: f64| {
+        let e = 1e-9;
+        let (l, r) = (c.eval(x - e).dydx, c.eval(x + e).dydx);
+        (l - r).abs() / (1.0 + l.abs())
+    };
+    let fv = thesis::force_velocity();
+    let fa = thesis::active_force_length();
+    let fp = thesis::passive_force_length();
+    assert!(
+        slope_jump(&fv, 0.0) < 1e-5,
+        "F_V not C1 at 0: {}",
+        slope_jump(&fv, 0.0)
+    );
+    // F_V at v^ = 1 has zero slope (plateau at F_max).
+    assert!(fv.eval(1.0 - 1e-9).dydx.abs() < 1e-6);
+    for x in [0.4, 1.0, 1.7] {
+        assert!(slope_jump(&fa, x) < 1e-5, "F_A at {x}");
+    }
+    for x in [0.7, 1.65] {
+        assert!(slope_jump(&fp, x) < 1e-5, "F_P at {x}");
+    }
+    // The thesis says F_V cannot be C1 at -1 (the kink is real and must stay).
+    assert!(slope_jump(&fv, -1.0) > 0.1);
+}
+
+#[test]
+fn curves_are_monotone_where_expected() {
+    let fv = thesis::force_velocity();
+    let fp = thesis::passive_force_length();
+    let mut prev = -1.0;
+    for k in 0..=2000 {
+        let x = -1.2 + 2.4 * k as f64 / 2000.0;
+        let y = fv.value(x);
+        assert!(y >= prev - 1e-15, "F_V decreasing at {x}");
+        prev = y;
+    }
+    let mut prev = -1.0;
+    for k in 0..=2000 {
+        let x = 0.5 + 1.5 * k as f64 / 2000.0;
+        let y = fp.value(x);
+        assert!(y >= prev - 1e-15);
+        prev = y;
+    }
+}
+
+/// The exact integral (elastic energy) against composite Simpson quadrature.
+#[test]
+fn integral_matches_quadrature() {
+    for c in [
+        thesis::passive_force_length(),
+        thesis::tendon(),
+        thesis::active_force_length(),
+    ] {
+        let (lo, hi) = c.domain();
+        let x_end = hi + 0.3 * (hi - lo);
+        let n = 20000;
+        let h = (x_end - lo) / n as f64;
+        let mut s = c.value(lo) + c.value(x_end);
+        for i in 1..n {
+            s += c.value(lo + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        let simpson = s * h / 3.0;
+        assert_relative_eq!(c.integral(x_end), simpson, max_relative = 1e-8);
+        assert_eq!(c.integral(lo), 0.0);
+    }
+}
+
+#[test]
+fn user_curves_from_toml_and_rejection_of_bad_ones() {
+    let text = r#"
+        [force_velocity]
+        name = "linear_fv"
+        points = [[-1.0, 0.0], [-0.5, 0.5], [0.0, 1.0], [0.5, 1.5]]
+        below = "constant"
+        above = "linear"
+    "#;
+    let c = MuscleCurves::from_toml(text).unwrap();
+    assert_relative_eq!(c.force_velocity.value(-0.25), 0.75, epsilon = 1e-12);
+    assert_relative_eq!(c.force_velocity.value(1.0), 2.0, epsilon = 1e-12);
+    // Other curves keep the thesis tables.
+    assert_eq!(c.active_force_length, thesis::active_force_length());
+
+    // x goes backwards inside a segment: rejected with the curve's name.
+    let bad = CurveSpec {
+        name: "backwards".into(),
+        points: vec![[0.0, 0.0], [1.0, 0.0], [-1.0, 1.0], [0.5, 1.0]],
+        below: Extrapolation::Constant,
+        above: Extrapolation::Constant,
+    };
+    let err = BezierCurve::new(bad).unwrap_err().to_string();
+    assert!(
+        err.contains("backwards") && err.contains("not strictly increasing"),
+        "{err}"
+    );
+    let err = BezierCurve::from_toml("name = \"short\"\npoints = [[0.0, 0.0], [1.0, 1.0]]\nbelow = \"constant\"\nabove = \"constant\"")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("3k+1"), "{err}");
+    assert!(MuscleCurves::from_toml("[force_velocty]\nname = \"x\"").is_err());
+}
