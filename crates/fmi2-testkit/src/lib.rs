@@ -1,0 +1,522 @@
+//! Test harness for FMI 2.0 Co-Simulation binaries.
+//!
+//! - [`Fmu`] loads a shared library with `libloading` and resolves all 34 FMI 2.0 Common +
+//!   Co-Simulation functions. The C types are declared here from the standard headers,
+//!   independently of the `fmi2-slave` crate, so the tests check the ABI rather than assume it.
+//! - [`c_logger`] compiles a tiny C logger (with `cc`, once per process) that formats the
+//!   variadic arguments with `vsnprintf`, exactly as a C master does, and forwards the text
+//!   to a Rust [`LogBook`].
+//! - [`Slave`] is a thin convenience wrapper around one instance.
+#![allow(non_snake_case)]
+// FMU states are opaque handles passed through to the FMU, which validates them.
+#![allow(clippy::not_unsafe_ptr_arg_deref)]
+
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use libloading::Library;
+
+/// `fmi2Component`.
+pub type Component = *mut c_void;
+/// `fmi2FMUstate`.
+pub type FmuState = *mut c_void;
+/// `fmi2ValueReference`.
+pub type Vr = c_uint;
+/// `fmi2Status`.
+pub type Status = c_int;
+
+/// `fmi2OK`.
+pub const OK: Status = 0;
+/// `fmi2Warning`.
+pub const WARNING: Status = 1;
+/// `fmi2Discard`.
+pub const DISCARD: Status = 2;
+/// `fmi2Error`.
+pub const ERROR: Status = 3;
+/// `fmi2Fatal`.
+pub const FATAL: Status = 4;
+/// `fmi2CoSimulation`.
+pub const CO_SIMULATION: c_int = 1;
+
+/// `fmi2CallbackLogger` (variadic).
+pub type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct CallbackFunctions {
+    /// logger
+    pub logger: Option<Logger>,
+    /// allocateMemory
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    /// freeMemory
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    /// stepFinished
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    /// componentEnvironment
+    pub component_environment: *mut c_void,
+}
+
+/// One message received by the logger.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogRecord {
+    /// instanceName argument.
+    pub instance: String,
+    /// status argument.
+    pub status: Status,
+    /// category argument.
+    pub category: String,
+    /// The format string the FMU passed (the glue always passes `"%s"`).
+    pub format: String,
+    /// The formatted message.
+    pub message: String,
+}
+
+/// Collected log messages of one instance.
+pub type LogBook = Arc<Mutex<Vec<LogRecord>>>;
+
+type Sink =
+    extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
+
+/// The environment handed to the C logger (layout shared with `logger.c`).
+#[repr(C)]
+pub struct LogEnv {
+    sink: Sink,
+    ctx: *const Mutex<Vec<LogRecord>>,
+    book: LogBook,
+}
+
+fn lossy(p: *const c_char) -> String {
+    if p.is_null() {
+        return "(null)".into();
+    }
+    // SAFETY: the C logger always passes NUL-terminated strings.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+extern "C" fn sink(
+    ctx: *mut c_void,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+) {
+    let rec = LogRecord {
+        instance: lossy(instance),
+        status,
+        category: lossy(category),
+        format: lossy(format),
+        message: lossy(message),
+    };
+    if std::env::var_os("FMI2_TESTKIT_PRINT_LOG").is_some() {
+        eprintln!(
+            "[{}] {} {}: {}",
+            rec.status, rec.instance, rec.category, rec.message
+        );
+    }
+    // SAFETY: ctx points to the Mutex inside the LogEnv's Arc, alive as long as the LogEnv.
+    let m = unsafe { &*(ctx as *const Mutex<Vec<LogRecord>>) };
+    if let Ok(mut v) = m.lock() {
+        v.push(rec);
+    }
+}
+
+impl LogEnv {
+    /// A new environment with an empty log book (boxed: its address is handed to the FMU).
+    pub fn new() -> Box<LogEnv> {
+        let book: LogBook = Arc::new(Mutex::new(Vec::new()));
+        let ctx = Arc::as_ptr(&book);
+        Box::new(LogEnv { sink, ctx, book })
+    }
+    /// The shared log book.
+    pub fn book(&self) -> LogBook {
+        self.book.clone()
+    }
+    /// Callback functions using the C logger and this environment.
+    pub fn callbacks(&self) -> CallbackFunctions {
+        CallbackFunctions {
+            logger: Some(c_logger()),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: self as *const LogEnv as *mut c_void,
+        }
+    }
+}
+
+/// The C logger (compiled and loaded on first use; panics if no C compiler is available).
+pub fn c_logger() -> Logger {
+    static LOGGER: OnceLock<(Library, Logger)> = OnceLock::new();
+    LOGGER
+        .get_or_init(|| {
+            let dir = std::env::temp_dir().join(format!("fmi2-testkit-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).expect("create temp dir");
+            let src = dir.join("logger.c");
+            std::fs::write(&src, include_str!("logger.c")).expect("write logger.c");
+            let so = dir.join("libfmi2_testkit_logger.so");
+            let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+            let out = Command::new(&cc)
+                .args(["-shared", "-fPIC", "-O1", "-o"])
+                .arg(&so)
+                .arg(&src)
+                .output()
+                .unwrap_or_else(|e| panic!("cannot run the C compiler '{cc}': {e}"));
+            assert!(
+                out.status.success(),
+                "compiling the test logger failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            // SAFETY: loading a library we just compiled; it has no initialisers.
+            let lib = unsafe { Library::new(&so) }.expect("load test logger");
+            // SAFETY: the symbol has exactly the Logger signature (see logger.c).
+            let f: Logger =
+                unsafe { *lib.get::<Logger>(b"fmi2_testkit_logger\0").expect("symbol") };
+            (lib, f)
+        })
+        .1
+}
+
+macro_rules! fmu_functions {
+    ($($name:ident : $ty:ty),* $(,)?) => {
+        /// A loaded FMI 2.0 binary with every Common + Co-Simulation function resolved.
+        pub struct Fmu {
+            _lib: Library,
+            /// Path of the loaded library.
+            pub path: PathBuf,
+            $(
+                #[doc = concat!("`", stringify!($name), "`")]
+                pub $name: $ty,
+            )*
+        }
+
+        impl Fmu {
+            /// Loads the library and resolves all 34 functions (fails if any is missing).
+            pub fn load(path: &Path) -> Result<Fmu, String> {
+                // SAFETY: loading an FMU binary; its initialisers are Rust statics only.
+                let lib = unsafe { Library::new(path) }.map_err(|e| format!("{}: {e}", path.display()))?;
+                $(
+                    // SAFETY: the symbol has the signature of the FMI 2.0 headers.
+                    let $name: $ty = unsafe {
+                        *lib.get::<$ty>(concat!(stringify!($name), "\0").as_bytes())
+                            .map_err(|e| format!("missing symbol {}: {e}", stringify!($name)))?
+                    };
+                )*
+                Ok(Fmu { _lib: lib, path: path.to_owned(), $($name,)* })
+            }
+        }
+
+        /// Names of the functions resolved by [`Fmu::load`].
+        pub const FUNCTION_NAMES: &[&str] = &[$(stringify!($name)),*];
+    };
+}
+
+type S = *const c_char;
+fmu_functions! {
+    fmi2GetTypesPlatform: unsafe extern "C" fn() -> S,
+    fmi2GetVersion: unsafe extern "C" fn() -> S,
+    fmi2SetDebugLogging: unsafe extern "C" fn(Component, c_int, usize, *const S) -> Status,
+    fmi2Instantiate: unsafe extern "C" fn(S, c_int, S, S, *const CallbackFunctions, c_int, c_int) -> Component,
+    fmi2FreeInstance: unsafe extern "C" fn(Component),
+    fmi2SetupExperiment: unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> Status,
+    fmi2EnterInitializationMode: unsafe extern "C" fn(Component) -> Status,
+    fmi2ExitInitializationMode: unsafe extern "C" fn(Component) -> Status,
+    fmi2Terminate: unsafe extern "C" fn(Component) -> Status,
+    fmi2Reset: unsafe extern "C" fn(Component) -> Status,
+    fmi2GetReal: unsafe extern "C" fn(Component, *const Vr, usize, *mut f64) -> Status,
+    fmi2GetInteger: unsafe extern "C" fn(Component, *const Vr, usize, *mut c_int) -> Status,
+    fmi2GetBoolean: unsafe extern "C" fn(Component, *const Vr, usize, *mut c_int) -> Status,
+    fmi2GetString: unsafe extern "C" fn(Component, *const Vr, usize, *mut S) -> Status,
+    fmi2SetReal: unsafe extern "C" fn(Component, *const Vr, usize, *const f64) -> Status,
+    fmi2SetInteger: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int) -> Status,
+    fmi2SetBoolean: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int) -> Status,
+    fmi2SetString: unsafe extern "C" fn(Component, *const Vr, usize, *const S) -> Status,
+    fmi2GetFMUstate: unsafe extern "C" fn(Component, *mut FmuState) -> Status,
+    fmi2SetFMUstate: unsafe extern "C" fn(Component, FmuState) -> Status,
+    fmi2FreeFMUstate: unsafe extern "C" fn(Component, *mut FmuState) -> Status,
+    fmi2SerializedFMUstateSize: unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status,
+    fmi2SerializeFMUstate: unsafe extern "C" fn(Component, FmuState, *mut c_char, usize) -> Status,
+    fmi2DeSerializeFMUstate: unsafe extern "C" fn(Component, *const c_char, usize, *mut FmuState) -> Status,
+    fmi2GetDirectionalDerivative: unsafe extern "C" fn(Component, *const Vr, usize, *const Vr, usize, *const f64, *mut f64) -> Status,
+    fmi2SetRealInputDerivatives: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int, *const f64) -> Status,
+    fmi2GetRealOutputDerivatives: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int, *mut f64) -> Status,
+    fmi2DoStep: unsafe extern "C" fn(Component, f64, f64, c_int) -> Status,
+    fmi2CancelStep: unsafe extern "C" fn(Component) -> Status,
+    fmi2GetStatus: unsafe extern "C" fn(Component, c_int, *mut Status) -> Status,
+    fmi2GetRealStatus: unsafe extern "C" fn(Component, c_int, *mut f64) -> Status,
+    fmi2GetIntegerStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> Status,
+    fmi2GetBooleanStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> Status,
+    fmi2GetStringStatus: unsafe extern "C" fn(Component, c_int, *mut S) -> Status,
+}
+
+/// Extracts the `guid="..."` attribute from a model description.
+pub fn guid_from_xml(xml: &str) -> Option<String> {
+    let start = xml.find(" guid=\"")? + 7;
+    let end = xml[start..].find('"')? + start;
+    Some(xml[start..end].to_owned())
+}
+
+/// Extracts `name -> valueReference` pairs from a model description (flat names only).
+pub fn vrs_from_xml(xml: &str) -> Vec<(String, Vr)> {
+    let mut out = Vec::new();
+    for part in xml.split("<ScalarVariable ").skip(1) {
+        let attr = |key: &str| -> Option<String> {
+            let k = format!("{key}=\"");
+            let s = part.find(&k)? + k.len();
+            let e = part[s..].find('"')? + s;
+            Some(part[s..e].to_owned())
+        };
+        if let (Some(n), Some(v)) = (attr("name"), attr("valueReference")) {
+            if let Ok(v) = v.parse() {
+                out.push((n, v));
+            }
+        }
+    }
+    out
+}
+
+/// One instance of a loaded FMU with its own logger environment. Frees itself on drop.
+pub struct Slave<'a> {
+    /// The loaded binary.
+    pub fmu: &'a Fmu,
+    /// The raw component (NULL after [`Slave::free`]).
+    pub c: Component,
+    env: Box<LogEnv>,
+}
+
+impl<'a> Slave<'a> {
+    /// `fmi2Instantiate` as Co-Simulation; `None` if it returned NULL (the logs are returned
+    /// in the error).
+    pub fn instantiate(
+        fmu: &'a Fmu,
+        name: &str,
+        guid: &str,
+        resource_uri: Option<&str>,
+        logging_on: bool,
+    ) -> Result<Slave<'a>, Vec<LogRecord>> {
+        let env = LogEnv::new();
+        let cb = env.callbacks();
+        let name = CString::new(name).expect("name");
+        let guid = CString::new(guid).expect("guid");
+        let res = resource_uri.map(|r| CString::new(r).expect("uri"));
+        // SAFETY: valid strings and callback structure for the duration of the call.
+        let c = unsafe {
+            (fmu.fmi2Instantiate)(
+                name.as_ptr(),
+                CO_SIMULATION,
+                guid.as_ptr(),
+                res.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
+                &cb,
+                0,
+                c_int::from(logging_on),
+            )
+        };
+        if c.is_null() {
+            let logs = env.book().lock().map(|v| v.clone()).unwrap_or_default();
+            return Err(logs);
+        }
+        Ok(Slave { fmu, c, env })
+    }
+
+    /// The log book of this instance.
+    pub fn logs(&self) -> LogBook {
+        self.env.book()
+    }
+
+    /// Removes and returns all messages logged so far.
+    pub fn take_logs(&self) -> Vec<LogRecord> {
+        self.env
+            .book()
+            .lock()
+            .map(|mut v| std::mem::take(&mut *v))
+            .unwrap_or_default()
+    }
+
+    /// `fmi2SetupExperiment` without tolerance.
+    pub fn setup(&self, start: f64, stop: Option<f64>) -> Status {
+        // SAFETY: live component.
+        unsafe {
+            (self.fmu.fmi2SetupExperiment)(
+                self.c,
+                0,
+                0.0,
+                start,
+                c_int::from(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        }
+    }
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_init(&self) -> Status {
+        // SAFETY: live component.
+        unsafe { (self.fmu.fmi2EnterInitializationMode)(self.c) }
+    }
+    /// `fmi2ExitInitializationMode`.
+    pub fn exit_init(&self) -> Status {
+        // SAFETY: live component.
+        unsafe { (self.fmu.fmi2ExitInitializationMode)(self.c) }
+    }
+    /// `fmi2DoStep`.
+    pub fn do_step(&self, t: f64, h: f64) -> Status {
+        // SAFETY: live component.
+        unsafe { (self.fmu.fmi2DoStep)(self.c, t, h, 1) }
+    }
+    /// `fmi2Terminate`.
+    pub fn terminate(&self) -> Status {
+        // SAFETY: live component.
+        unsafe { (self.fmu.fmi2Terminate)(self.c) }
+    }
+    /// `fmi2Reset`.
+    pub fn reset(&self) -> Status {
+        // SAFETY: live component.
+        unsafe { (self.fmu.fmi2Reset)(self.c) }
+    }
+    /// `fmi2GetReal`.
+    pub fn get_real(&self, vrs: &[Vr]) -> (Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; vrs.len()];
+        // SAFETY: arrays of the stated length.
+        let s =
+            unsafe { (self.fmu.fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+    /// `fmi2SetReal`.
+    pub fn set_real(&self, vrs: &[Vr], values: &[f64]) -> Status {
+        assert_eq!(vrs.len(), values.len());
+        // SAFETY: arrays of the stated length.
+        unsafe { (self.fmu.fmi2SetReal)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+    /// `fmi2GetBoolean`.
+    pub fn get_boolean(&self, vrs: &[Vr]) -> (Status, Vec<c_int>) {
+        let mut out = vec![-1; vrs.len()];
+        // SAFETY: arrays of the stated length.
+        let s =
+            unsafe { (self.fmu.fmi2GetBoolean)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+    /// `fmi2SetBoolean`.
+    pub fn set_boolean(&self, vrs: &[Vr], values: &[c_int]) -> Status {
+        // SAFETY: arrays of the stated length.
+        unsafe { (self.fmu.fmi2SetBoolean)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+    /// `fmi2SetRealInputDerivatives`.
+    pub fn set_input_derivatives(&self, vrs: &[Vr], orders: &[c_int], values: &[f64]) -> Status {
+        // SAFETY: arrays of the stated length.
+        unsafe {
+            (self.fmu.fmi2SetRealInputDerivatives)(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_ptr(),
+            )
+        }
+    }
+    /// `fmi2GetRealOutputDerivatives`.
+    pub fn get_output_derivatives(&self, vrs: &[Vr], orders: &[c_int]) -> (Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; vrs.len()];
+        // SAFETY: arrays of the stated length.
+        let s = unsafe {
+            (self.fmu.fmi2GetRealOutputDerivatives)(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        (s, out)
+    }
+    /// `fmi2GetFMUstate` into a new state.
+    pub fn get_state(&self) -> (Status, FmuState) {
+        let mut st: FmuState = std::ptr::null_mut();
+        // SAFETY: live component, valid out pointer.
+        let s = unsafe { (self.fmu.fmi2GetFMUstate)(self.c, &mut st) };
+        (s, st)
+    }
+    /// `fmi2GetFMUstate` overwriting an existing state.
+    pub fn update_state(&self, st: &mut FmuState) -> Status {
+        // SAFETY: live component, valid state.
+        unsafe { (self.fmu.fmi2GetFMUstate)(self.c, st) }
+    }
+    /// `fmi2SetFMUstate`.
+    pub fn set_state(&self, st: FmuState) -> Status {
+        // SAFETY: live component.
+        unsafe { (self.fmu.fmi2SetFMUstate)(self.c, st) }
+    }
+    /// `fmi2FreeFMUstate`.
+    pub fn free_state(&self, st: &mut FmuState) -> Status {
+        // SAFETY: live component.
+        unsafe { (self.fmu.fmi2FreeFMUstate)(self.c, st) }
+    }
+    /// `fmi2SerializedFMUstateSize` + `fmi2SerializeFMUstate`.
+    pub fn serialize(&self, st: FmuState) -> (Status, Vec<u8>) {
+        let mut n = 0usize;
+        // SAFETY: live component and state, valid out pointer.
+        let s = unsafe { (self.fmu.fmi2SerializedFMUstateSize)(self.c, st, &mut n) };
+        if s != OK {
+            return (s, Vec::new());
+        }
+        let mut buf = vec![0u8; n];
+        // SAFETY: buffer of n bytes.
+        let s = unsafe {
+            (self.fmu.fmi2SerializeFMUstate)(self.c, st, buf.as_mut_ptr() as *mut c_char, n)
+        };
+        (s, buf)
+    }
+    /// `fmi2DeSerializeFMUstate` into a new state.
+    pub fn deserialize(&self, bytes: &[u8]) -> (Status, FmuState) {
+        let mut st: FmuState = std::ptr::null_mut();
+        // SAFETY: buffer of the stated length, valid out pointer.
+        let s = unsafe {
+            (self.fmu.fmi2DeSerializeFMUstate)(
+                self.c,
+                bytes.as_ptr() as *const c_char,
+                bytes.len(),
+                &mut st,
+            )
+        };
+        (s, st)
+    }
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Status {
+        let cs: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).expect("cat"))
+            .collect();
+        let ps: Vec<*const c_char> = cs.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: array of valid strings.
+        unsafe { (self.fmu.fmi2SetDebugLogging)(self.c, c_int::from(on), ps.len(), ps.as_ptr()) }
+    }
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
+    pub fn last_successful_time(&self) -> (Status, f64) {
+        let mut t = f64::NAN;
+        // SAFETY: valid out pointer.
+        let s = unsafe { (self.fmu.fmi2GetRealStatus)(self.c, 2, &mut t) };
+        (s, t)
+    }
+    /// `fmi2FreeInstance` (idempotent).
+    pub fn free(&mut self) {
+        if !self.c.is_null() {
+            // SAFETY: live component, freed once.
+            unsafe { (self.fmu.fmi2FreeInstance)(self.c) };
+            self.c = std::ptr::null_mut();
+        }
+    }
+}
+
+impl Drop for Slave<'_> {
+    fn drop(&mut self) {
+        self.free();
+    }
+}
+
+/// The directory cargo puts build artifacts in for the running test binary
+/// (`target/<profile>`), derived from the test executable's path.
+pub fn target_profile_dir() -> Option<PathBuf> {
+    let exe = std::env::current_exe().ok()?;
+    // target/<profile>/deps/<test-binary>
+    Some(exe.parent()?.parent()?.to_owned())
+}

@@ -1,0 +1,286 @@
+//! Packaging tasks for the FMUs of this workspace.
+//!
+//! ```text
+//! cargo xtask dist              # release build, dist/<name>.fmu, modelDescription/<name>.xml
+//! cargo xtask dist --only NAME  # just one FMU
+//! cargo xtask check             # release build, fail if modelDescription/<name>.xml is stale
+//! ```
+//!
+//! The model description and documentation come from the built library itself (the helper
+//! symbols `fmi2slave_model_description` / `fmi2slave_documentation_html` emitted by
+//! `fmi2_slave::export_fmi2!`), so this tool needs no compile-time knowledge of the models:
+//! adding an FMU is one line in [`FMUS`].
+
+use std::ffi::{c_char, CStr};
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, DateTime, ZipWriter};
+
+/// One FMU to package: the archive name (`dist/<name>.fmu`) and the cargo package (a cdylib
+/// using `export_fmi2!`, living in `crates/<package>`; its optional `resources/` folder is
+/// copied into the FMU).
+struct FmuSpec {
+    name: &'static str,
+    package: &'static str,
+}
+
+/// The FMUs of the workspace. Add a line per FMU.
+const FMUS: &[FmuSpec] = &[
+    FmuSpec {
+        name: "oscillator",
+        package: "oscillator-fmu",
+    },
+    // FmuSpec { name: "mtu", package: "mtu-fmu" },
+];
+
+type Result<T> = std::result::Result<T, String>;
+
+fn workspace_root() -> PathBuf {
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    here.parent().map(Path::to_path_buf).unwrap_or(here)
+}
+
+fn target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"))
+}
+
+fn cargo_build(root: &Path, specs: &[&FmuSpec]) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(root).args(["build", "--release"]);
+    for s in specs {
+        cmd.args(["-p", s.package]);
+    }
+    eprintln!("xtask: {cmd:?}");
+    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!("cargo build failed ({status})"));
+    }
+    Ok(())
+}
+
+struct Built {
+    so: PathBuf,
+    model_description: String,
+    documentation: String,
+}
+
+fn helper_text(lib: &libloading::Library, symbol: &[u8]) -> Result<String> {
+    // SAFETY: the helper symbols emitted by export_fmi2! have this signature and return a
+    // NUL-terminated string owned by the library (valid while it is loaded).
+    unsafe {
+        let f = lib
+            .get::<unsafe extern "C" fn() -> *const c_char>(symbol)
+            .map_err(|e| format!("missing helper symbol: {e}"))?;
+        let p = f();
+        if p.is_null() {
+            return Err("helper returned NULL".into());
+        }
+        Ok(CStr::from_ptr(p).to_string_lossy().into_owned())
+    }
+}
+
+fn load(root: &Path, spec: &FmuSpec) -> Result<Built> {
+    let so = target_dir(root)
+        .join("release")
+        .join(format!("lib{}.so", spec.package.replace('-', "_")));
+    // SAFETY: loading our own freshly built cdylib (Rust statics only, no init code).
+    let lib = unsafe { libloading::Library::new(&so) }
+        .map_err(|e| format!("cannot load {}: {e}", so.display()))?;
+    let model_description = helper_text(&lib, b"fmi2slave_model_description\0")?;
+    let documentation = helper_text(&lib, b"fmi2slave_documentation_html\0")?;
+    if model_description.is_empty() {
+        return Err(format!(
+            "{}: the variable table is invalid (empty model description)",
+            spec.package
+        ));
+    }
+    Ok(Built {
+        so,
+        model_description,
+        documentation,
+    })
+}
+
+fn attr<'a>(xml: &'a str, name: &str) -> Option<&'a str> {
+    let key = format!(" {name}=\"");
+    let s = xml.find(&key)? + key.len();
+    let e = xml[s..].find('"')? + s;
+    Some(&xml[s..e])
+}
+
+fn add_dir_recursive(
+    zip: &mut ZipWriter<fs::File>,
+    dir: &Path,
+    prefix: &str,
+    opts: SimpleFileOptions,
+) -> Result<()> {
+    let mut entries: Vec<_> = fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        let name = p
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let zname = format!("{prefix}{name}");
+        if p.is_dir() {
+            zip.add_directory(format!("{zname}/"), opts)
+                .map_err(|e| e.to_string())?;
+            add_dir_recursive(zip, &p, &format!("{zname}/"), opts)?;
+        } else {
+            let data = fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            zip.start_file(zname, opts).map_err(|e| e.to_string())?;
+            zip.write_all(&data).map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
+}
+
+fn write_fmu(root: &Path, spec: &FmuSpec, built: &Built) -> Result<PathBuf> {
+    let id = attr(&built.model_description, "modelIdentifier")
+        .ok_or("modelIdentifier not found in the model description")?;
+    let dist = root.join("dist");
+    fs::create_dir_all(&dist).map_err(|e| e.to_string())?;
+    let out = dist.join(format!("{}.fmu", spec.name));
+    let file = fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut zip = ZipWriter::new(file);
+    // Fixed timestamps and permissions: the archive depends only on its contents.
+    let opts = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(DateTime::default())
+        .unix_permissions(0o644);
+    let dir_opts = opts.unix_permissions(0o755);
+    let so = stripped_library(root, &built.so, id)?;
+    zip.start_file("modelDescription.xml", opts)
+        .map_err(|e| e.to_string())?;
+    zip.write_all(built.model_description.as_bytes())
+        .map_err(|e| e.to_string())?;
+    for d in ["binaries/", "binaries/linux64/"] {
+        zip.add_directory(d, dir_opts).map_err(|e| e.to_string())?;
+    }
+    zip.start_file(
+        format!("binaries/linux64/{id}.so"),
+        opts.unix_permissions(0o755),
+    )
+    .map_err(|e| e.to_string())?;
+    zip.write_all(&so).map_err(|e| e.to_string())?;
+    zip.add_directory("documentation/", dir_opts)
+        .map_err(|e| e.to_string())?;
+    zip.start_file("documentation/index.html", opts)
+        .map_err(|e| e.to_string())?;
+    zip.write_all(built.documentation.as_bytes())
+        .map_err(|e| e.to_string())?;
+    zip.add_directory("resources/", dir_opts)
+        .map_err(|e| e.to_string())?;
+    let res = root.join("crates").join(spec.package).join("resources");
+    if res.is_dir() {
+        add_dir_recursive(&mut zip, &res, "resources/", opts)?;
+    }
+    zip.finish().map_err(|e| e.to_string())?;
+    Ok(out)
+}
+
+/// The library without debug information (the release profile keeps `debug = 1` for
+/// profiling); falls back to the unstripped file when `strip` is not available.
+fn stripped_library(root: &Path, so: &Path, id: &str) -> Result<Vec<u8>> {
+    let dir = target_dir(root).join("xtask");
+    fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let tmp = dir.join(format!("{id}.so"));
+    fs::copy(so, &tmp).map_err(|e| format!("{}: {e}", so.display()))?;
+    let ok = Command::new("strip")
+        .arg("--strip-debug")
+        .arg(&tmp)
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        eprintln!("xtask: warning: `strip` failed or is missing; packaging the unstripped library");
+    }
+    fs::read(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))
+}
+
+fn selected(args: &[String]) -> Result<Vec<&'static FmuSpec>> {
+    match args.iter().position(|a| a == "--only") {
+        None => Ok(FMUS.iter().collect()),
+        Some(i) => {
+            let name = args.get(i + 1).ok_or("--only needs a name")?;
+            let v: Vec<_> = FMUS.iter().filter(|s| s.name == name).collect();
+            if v.is_empty() {
+                return Err(format!("unknown FMU '{name}'"));
+            }
+            Ok(v)
+        }
+    }
+}
+
+fn md_path(root: &Path, spec: &FmuSpec) -> PathBuf {
+    root.join("modelDescription")
+        .join(format!("{}.xml", spec.name))
+}
+
+fn dist(args: &[String]) -> Result<()> {
+    let root = workspace_root();
+    let specs = selected(args)?;
+    cargo_build(&root, &specs)?;
+    for spec in specs {
+        let built = load(&root, spec)?;
+        let md = md_path(&root, spec);
+        if let Some(dir) = md.parent() {
+            fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+        }
+        fs::write(&md, &built.model_description).map_err(|e| format!("{}: {e}", md.display()))?;
+        let out = write_fmu(&root, spec, &built)?;
+        eprintln!("xtask: wrote {} and {}", out.display(), md.display());
+    }
+    Ok(())
+}
+
+fn check(args: &[String]) -> Result<()> {
+    let root = workspace_root();
+    let specs = selected(args)?;
+    cargo_build(&root, &specs)?;
+    let mut stale = Vec::new();
+    for spec in specs {
+        let built = load(&root, spec)?;
+        let md = md_path(&root, spec);
+        let on_disk = fs::read_to_string(&md).unwrap_or_default();
+        if on_disk != built.model_description {
+            stale.push(md.display().to_string());
+        }
+    }
+    if stale.is_empty() {
+        eprintln!("xtask: model descriptions are up to date");
+        Ok(())
+    } else {
+        Err(format!(
+            "stale model descriptions (run `cargo xtask dist`): {}",
+            stale.join(", ")
+        ))
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("dist") => dist(&args[1..]),
+        Some("check") => check(&args[1..]),
+        _ => Err("usage: cargo xtask dist [--only NAME] | cargo xtask check [--only NAME]".into()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
