@@ -38,23 +38,32 @@ fn case(
     // Best of several repetitions of 10 steady cycles from the same steady state.
     let start = sim.clone();
     let mut best = f64::INFINITY;
-    let mut stats = (0, 0);
+    let mut stats = (0, 0, 0);
     let reps = if n_masses == 0 { 50 } else { 5 };
     for _ in 0..reps {
         let mut s = start.clone();
-        let (a0, r0) = (s.stats().accepted, s.stats().rhs_evals);
+        let (a0, r0, n0) = (
+            s.stats().accepted,
+            s.stats().rhs_evals,
+            s.stats().newton_iters,
+        );
         let t_end = s.t() + 10.0;
         let t = Instant::now();
         s.advance_with(&exc, t_end)?;
         best = best.min(t.elapsed().as_secs_f64());
-        stats = (s.stats().accepted - a0, s.stats().rhs_evals - r0);
+        stats = (
+            s.stats().accepted - a0,
+            s.stats().rhs_evals - r0,
+            s.stats().newton_iters - n0,
+        );
     }
     let factor = 10.0 / best;
     println!(
-        "{name:<34} {:>10.0}x real time  (10 cycles in {:>8.3} ms; {} steps, {} rhs; target {:>6.0}x: {})",
+        "{name:<36} {:>8.0}x real time  (10 cycles in {:>8.3} ms; {} steps, {} Newton its, {} rhs; target {:>6.0}x: {})",
         factor,
         best * 1e3,
         stats.0,
+        stats.2,
         stats.1,
         target,
         if factor >= target { "met" } else { "NOT met" }

@@ -98,6 +98,8 @@ pub struct Stats {
     pub newton_failures: u64,
     /// LU factorisations (of both Newton matrices).
     pub factorizations: u64,
+    /// Newton iterations (each costs three right-hand sides).
+    pub newton_iters: u64,
 }
 
 /// Method constants (computed once).
@@ -504,6 +506,7 @@ impl Radau5 {
                     sys.rhs(self.t + k.c[i] * h, &ytmp, &mut f[i], Some(&mut gq[i]));
                 }
                 self.stats.rhs_evals += 3;
+                self.stats.newton_iters += 1;
                 if f.iter().flatten().any(|v| !v.is_finite()) {
                     break;
                 }
