@@ -552,7 +552,7 @@ impl StiffSystem for Chain {
                 if let Some(nx) = next {
                     dxx -= nx.df_dl;
                     dvv -= nx.df_dv;
-                    if j + 1 <= nf {
+                    if j < nf {
                         jac.body.set(rv, ix(j + 1), nx.df_dl / m);
                         jac.body.set(rv, ix(j + 1) + 1, nx.df_dv / m);
                     }

@@ -379,7 +379,7 @@ impl Radau5 {
     pub fn advance_to<S: StiffSystem>(&mut self, sys: &S, t_end: f64) -> crate::Result<()> {
         let n = self.y.len();
         let nq = self.q.len();
-        if !(t_end >= self.t) {
+        if t_end.is_nan() || t_end < self.t {
             return Err(crate::Error::Integration {
                 t: self.t,
                 message: format!("cannot integrate backwards to t = {t_end}"),
@@ -503,7 +503,7 @@ impl Radau5 {
                     for j in 0..n {
                         ytmp[j] = self.y[j] + z[i][j];
                     }
-                    sys.rhs(self.t + k.c[i] * h, &ytmp, &mut f[i], Some(&mut gq[i]));
+                    sys.rhs(self.t + k.c[i] * h, ytmp, &mut f[i], Some(&mut gq[i]));
                 }
                 self.stats.rhs_evals += 3;
                 self.stats.newton_iters += 1;
@@ -591,7 +591,7 @@ impl Radau5 {
             for j in 0..n {
                 ytmp[j] = self.y[j] + z[2][j];
             }
-            let mut err_sq = self.norm(&r1, &self.y, &ytmp, 0);
+            let mut err_sq = self.norm(r1, &self.y, ytmp, 0);
             // Quadrature stage increments Zq = h A G and their embedded error.
             for m in 0..nq {
                 let zq: [f64; 3] = std::array::from_fn(|i| {
@@ -601,7 +601,7 @@ impl Radau5 {
                     (self.g0[m] * h + k.e[0] * zq[0] + k.e[1] * zq[1] + k.e[2] * zq[2]) / k.gamma;
                 qnew[m] = self.q[m] + zq[2];
             }
-            err_sq += self.norm(&qerr, &self.q, &qnew, n);
+            err_sq += self.norm(qerr, &self.q, qnew, n);
             let mut err = (err_sq / (n + nq).max(1) as f64).sqrt().max(1e-10);
             if err >= 1.0 && (self.stats.accepted == 0 || last_rejected || !self.have_last) {
                 // Second filtering for the first / post-rejection step (Hairer & Wanner).
@@ -617,7 +617,7 @@ impl Radau5 {
                 for j in 0..n {
                     ytmp[j] = self.y[j] + z[2][j];
                 }
-                let e2 = self.norm(&r1, &self.y, &ytmp, 0) + self.norm(&qerr, &self.q, &qnew, n);
+                let e2 = self.norm(r1, &self.y, ytmp, 0) + self.norm(qerr, &self.q, qnew, n);
                 err = (e2 / (n + nq).max(1) as f64).sqrt().max(1e-10);
             }
             if !err.is_finite() {
@@ -643,8 +643,8 @@ impl Radau5 {
                 if last {
                     self.t = t_end;
                 }
-                self.y.copy_from_slice(&ytmp);
-                self.q.copy_from_slice(&qnew);
+                self.y.copy_from_slice(ytmp);
+                self.q.copy_from_slice(qnew);
                 self.f0.copy_from_slice(&f[2]);
                 self.g0.copy_from_slice(&gq[2]);
                 for i in 0..3 {
@@ -744,7 +744,7 @@ mod tests {
         }
         assert!((k.gamma - 3.637834252744496).abs() < 1e-12);
         assert!((k.alpha - 2.681082873627752).abs() < 1e-12);
-        assert!((k.beta - 3.050430199247410).abs() < 1e-12);
+        assert!((k.beta - 3.05043019924741).abs() < 1e-12);
     }
 
     /// Prothero-Robinson: y' = -lambda (y - sin t) + cos t, y = sin t; plus a quadrature

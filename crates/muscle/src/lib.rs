@@ -9,6 +9,9 @@
 //! (`l^ = l/l0`, `F^ = F/F0`, `v^ = v/(l0 edot0)`), `*` mass-specific ones (divided by the
 //! muscle mass `m_m`).
 
+// Index loops mirror the equations (x_j, v_j, stage i) in the numerical kernels.
+#![allow(clippy::needless_range_loop)]
+
 pub mod activation;
 pub mod analysis;
 pub mod banded;

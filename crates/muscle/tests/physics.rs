@@ -251,7 +251,7 @@ fn analytic_jacobian_matches_finite_differences() {
             // A perturbed, non-uniform state (segments of different lengths and speeds).
             let mut y = chain.initial_state(t, 0.6);
             for (i, v) in y.iter_mut().enumerate().skip(1) {
-                let k = (i + 1) / 2;
+                let k = i.div_ceil(2);
                 if i % 2 == 1 {
                     *v *= 0.93 + 0.02 * (k as f64).sin();
                 } else {
