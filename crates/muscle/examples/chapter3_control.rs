@@ -17,7 +17,12 @@ fn run(preset: &str, n_masses: usize, scale: f64) -> muscle::Result<CycleRun> {
     let load = OscillatorParams::default().load(&p);
     let chain = Chain::new(p, EndCondition::Load(load), None)?;
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    let exc = SquareWave { frequency: 1.0, duty: TABLE_2_3_DUTY, amplitude: 1.0, phase: 0.0 };
+    let exc = SquareWave {
+        frequency: 1.0,
+        duty: TABLE_2_3_DUTY,
+        amplitude: 1.0,
+        phase: 0.0,
+    };
     run_cycles(&mut sim, &exc, &CycleOptions::default())
 }
 
@@ -28,27 +33,54 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("| quantity | thesis | ours |");
     println!("|---|---|---|");
     println!("| P* (W/kg) | 42 | {:.2} |", root.last.p_star);
-    println!("| peak stress (sigma0) | 0.66 | {:.3} |", root.last.peak_stress);
-    println!("| peak shortening velocity (v0) | 0.11 | {:.3} |", root.last.peak_shortening_velocity);
-    println!("| l/l0 range | ascending limb/plateau | {:.3}..{:.3} |", root.last.length_range.0, root.last.length_range.1);
+    println!(
+        "| peak stress (sigma0) | 0.66 | {:.3} |",
+        root.last.peak_stress
+    );
+    println!(
+        "| peak shortening velocity (v0) | 0.11 | {:.3} |",
+        root.last.peak_shortening_velocity
+    );
+    println!(
+        "| l/l0 range | ascending limb/plateau | {:.3}..{:.3} |",
+        root.last.length_range.0, root.last.length_range.1
+    );
     println!("| cycles to steady state | - | {} |", root.cycles);
     println!();
     println!("Mass-enhanced model (N = 16) vs root, same condition: change of W* (= change of P*)");
     println!("| fibres | s | mass m_m | W* root (J/kg) | W* mass (J/kg) | change | thesis |");
     println!("|---|---|---|---|---|---|---|");
-    for (preset, thesis100) in [("fibre_bundle_fast", "-12 % at s = 100"), ("fibre_bundle_slow", "-4 % at s = 100")] {
+    for (preset, thesis100) in [
+        ("fibre_bundle_fast", "-12 % at s = 100"),
+        ("fibre_bundle_slow", "-4 % at s = 100"),
+    ] {
         let root = run(preset, 0, 1.0)?;
         for s in [1.0, 10.0, 100.0] {
             let m = run(preset, 16, s)?;
-            let mass = MuscleParams { scale: s, ..MuscleParams::preset(preset)? }.derived().mass;
+            let mass = MuscleParams {
+                scale: s,
+                ..MuscleParams::preset(preset)?
+            }
+            .derived()
+            .mass;
             println!(
                 "| {} | {s} | {:.3e} kg | {:.3} | {:.3} | {:+.2} % | {} |",
-                if preset.ends_with("fast") { "fast" } else { "slow" },
+                if preset.ends_with("fast") {
+                    "fast"
+                } else {
+                    "slow"
+                },
                 mass,
                 root.last.w_star,
                 m.last.w_star,
                 100.0 * (m.last.w_star / root.last.w_star - 1.0),
-                if s == 100.0 { thesis100 } else if s == 1.0 { "negligible" } else { "-" }
+                if s == 100.0 {
+                    thesis100
+                } else if s == 1.0 {
+                    "negligible"
+                } else {
+                    "-"
+                }
             );
         }
     }
