@@ -209,6 +209,27 @@ macro_rules! fmu_functions {
             }
         }
 
+        impl Fmu {
+            /// Calls a non-FMI helper `const char* name(void)` exported by the binary (e.g.
+            /// `fmi2slave_model_description`), if present.
+            pub fn helper_string(&self, name: &str) -> Option<String> {
+                let sym = format!("{name}\0");
+                // SAFETY: helper functions take no arguments and return a NUL-terminated
+                // string owned by the library.
+                unsafe {
+                    let f = self
+                        ._lib
+                        .get::<unsafe extern "C" fn() -> *const c_char>(sym.as_bytes())
+                        .ok()?;
+                    let p = f();
+                    if p.is_null() {
+                        return None;
+                    }
+                    Some(CStr::from_ptr(p).to_string_lossy().into_owned())
+                }
+            }
+        }
+
         /// Names of the functions resolved by [`Fmu::load`].
         pub const FUNCTION_NAMES: &[&str] = &[$(stringify!($name)),*];
     };

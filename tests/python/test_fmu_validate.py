@@ -1,0 +1,169 @@
+"""fmpy checks of the packaged FMUs in dist/ (built by `cargo xtask dist`).
+
+- `fmpy validate` (CLI and API) reports no problems,
+- a short fmpy simulation of the oscillator matches the closed-form solution,
+- fmpy's printf-style logger receives readable messages,
+- FMU state get/set and serialize/deserialize work through fmpy's FMI 2.0 wrapper.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+DIST = ROOT / "dist"
+FMUS = ["oscillator"]
+
+
+def fmu_path(name: str) -> Path:
+    path = DIST / f"{name}.fmu"
+    if not path.exists() or os.environ.get("FMU_REBUILD"):
+        cargo = shutil.which("cargo")
+        if cargo is None:
+            pytest.skip("dist/ has no FMU and cargo is not available to build it")
+        subprocess.run([cargo, "xtask", "dist", "--only", name], cwd=ROOT, check=True)
+    return path
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmpy_validate_api_reports_no_problems(name):
+    from fmpy.validation import validate_fmu
+
+    problems = validate_fmu(str(fmu_path(name)))
+    assert problems == [], "\n".join(problems)
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmpy_validate_cli_reports_no_problems(name):
+    fmpy_cli = Path(sys.executable).parent / "fmpy"
+    out = subprocess.run(
+        [str(fmpy_cli), "validate", str(fmu_path(name))],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "No problems found" in out.stdout, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_model_description_in_fmu_matches_checked_in_xml(name):
+    import zipfile
+
+    with zipfile.ZipFile(fmu_path(name)) as z:
+        packaged = z.read("modelDescription.xml").decode()
+        names = z.namelist()
+    checked_in = (ROOT / "modelDescription" / f"{name}.xml").read_text()
+    assert packaged == checked_in
+    assert "documentation/index.html" in names
+    assert "resources/" in names
+    assert any(n.startswith("binaries/linux64/") and n.endswith(".so") for n in names)
+
+
+def critical_closed_form(md, f, t):
+    """Closed form for the default (critically damped) oscillator with constant force."""
+    start = {v.name: float(v.start) for v in md.modelVariables if v.start is not None and v.type == "Real"}
+    m, k, b, x0 = start["mass"], start["stiffness"], start["damping"], start["rest_length"]
+    xi, vi = start["initial_position"], start["initial_velocity"]
+    assert abs(b * b / (4 * m * k) - 1) < 1e-12
+    sigma = b / (2 * m)
+    xeq = x0 - f / k
+    a = xi - xeq
+    bb = vi + sigma * a
+    return xeq + (a + bb * t) * np.exp(-sigma * t)
+
+
+def test_fmpy_simulation_matches_the_closed_form():
+    from fmpy import read_model_description, simulate_fmu
+
+    path = str(fmu_path("oscillator"))
+    md = read_model_description(path)
+    force = 0.003
+    inputs = np.array([(0.0, force), (2.0, force)], dtype=[("time", np.float64), ("force", np.float64)])
+    res = simulate_fmu(
+        path,
+        stop_time=2.0,
+        output_interval=1e-3,
+        input=inputs,
+        output=["position", "velocity", "acceleration"],
+    )
+    t = res["time"]
+    x = res["position"]
+    assert len(t) > 1000
+    expected = critical_closed_form(md, force, t)
+    # fmpy applies the input at each communication point; the force is constant, so the
+    # trajectory is exact to rounding.
+    assert np.max(np.abs(x[1:] - expected[1:])) < 1e-11
+
+
+def test_fmpy_logger_receives_formatted_messages():
+    from fmpy import simulate_fmu
+
+    messages = []
+
+    def logger(component, instance_name, status, category, message):
+        messages.append((status, category.decode(), message.decode()))
+
+    with pytest.raises(Exception):
+        simulate_fmu(
+            str(fmu_path("oscillator")),
+            stop_time=0.1,
+            start_values={"mass": -1.0},
+            logger=logger,
+        )
+    errors = [m for m in messages if m[0] >= 3]
+    assert errors, messages
+    assert any("outside [0, inf]" in m[2] for m in errors), errors
+    assert all("%s" not in m[2] for m in messages)
+
+
+def test_fmpy_state_get_set_and_serialize():
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    path = str(fmu_path("oscillator"))
+    md = read_model_description(path)
+    unzipdir = extract(path)
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    slaves = []
+    for name in ("a", "b"):
+        s = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=unzipdir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        s.instantiate()
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        slaves.append(s)
+    a, b = slaves
+    t = 0.0
+    for _ in range(100):
+        a.setReal([vrs["force"]], [0.002])
+        a.doStep(t, 1e-3)
+        t += 1e-3
+    state = a.getFMUstate()
+    blob = a.serializeFMUstate(state)
+    ref = []
+    for _ in range(10):
+        a.doStep(t + len(ref) * 1e-3, 1e-3)
+        ref.append(a.getReal([vrs["position"]])[0])
+    restored = b.deSerializeFMUstate(blob)
+    b.setFMUstate(restored)
+    got = []
+    for _ in range(10):
+        b.doStep(t + len(got) * 1e-3, 1e-3)
+        got.append(b.getReal([vrs["position"]])[0])
+    assert got == ref
+    a.freeFMUstate(state)
+    b.freeFMUstate(restored)
+    for s in slaves:
+        s.terminate()
+        s.freeInstance()
+    shutil.rmtree(unzipdir, ignore_errors=True)
