@@ -374,6 +374,8 @@ fn instantiate_inner<M: Model>(
         terminate_requested: false,
         model,
         strings: Vec::new(),
+        max_input_derivative_order: model_info.max_input_derivative_order,
+        max_output_derivative_order: model_info.max_output_derivative_order,
     });
     Box::into_raw(inst) as fmi2Component
 }
@@ -1153,7 +1155,7 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
     const F: &str = "fmi2SetRealInputDerivatives";
     unsafe {
         call::<M>(c, F, masks::SET_REAL_INPUT_DERIVATIVES, |inst| {
-            let max = M::info().max_input_derivative_order;
+            let max = inst.max_input_derivative_order;
             if max == 0 {
                 return inst.fail(F, "not supported (canInterpolateInputs is false)");
             }
@@ -1221,7 +1223,7 @@ pub unsafe fn get_real_output_derivatives<M: Model>(
     const F: &str = "fmi2GetRealOutputDerivatives";
     unsafe {
         call::<M>(c, F, masks::GET_REAL_OUTPUT_DERIVATIVES, |inst| {
-            let max = M::info().max_output_derivative_order;
+            let max = inst.max_output_derivative_order;
             if max == 0 {
                 return inst.fail(F, "not supported (maxOutputDerivativeOrder is 0)");
             }

@@ -143,6 +143,10 @@ pub struct Instance<M: Model> {
     pub(crate) model: M,
     /// Keeps the strings returned by `fmi2GetString` alive until the next call of it.
     pub(crate) strings: Vec<CString>,
+    /// Cached from [`crate::ModelInfo`].
+    pub(crate) max_input_derivative_order: u32,
+    /// Cached from [`crate::ModelInfo`].
+    pub(crate) max_output_derivative_order: u32,
 }
 
 impl<M: Model> Instance<M> {

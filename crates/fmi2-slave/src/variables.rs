@@ -407,6 +407,8 @@ pub enum TableError {
 pub struct VarTable {
     vars: Vec<Variable>,
     by_vr: HashMap<u32, usize>,
+    /// `dense[vr]` = index + 1 (0 = none) when all value references are small.
+    dense: Vec<u32>,
 }
 
 impl VarTable {
@@ -492,11 +494,25 @@ impl VarTable {
                 }
             }
         }
-        Ok(VarTable { vars, by_vr })
+        let max_vr = vars.iter().map(|v| v.vr).max().unwrap_or(0);
+        let mut dense = Vec::new();
+        if max_vr < 65_536 {
+            dense = vec![0u32; max_vr as usize + 1];
+            for (i, v) in vars.iter().enumerate() {
+                dense[v.vr as usize] = i as u32 + 1;
+            }
+        }
+        Ok(VarTable { vars, by_vr, dense })
     }
 
     /// Looks a variable up by value reference.
     pub fn get(&self, vr: u32) -> Option<&Variable> {
+        if !self.dense.is_empty() {
+            return match self.dense.get(vr as usize) {
+                Some(&i) if i > 0 => self.vars.get(i as usize - 1),
+                _ => None,
+            };
+        }
         self.by_vr.get(&vr).map(|&i| &self.vars[i])
     }
 

@@ -756,3 +756,42 @@ fn random_call_sequences_never_crash() {
     );
     let _ = DISCARD;
 }
+
+/// DoStep throughput through the C ABI against calling the model directly (1 ms steps, one
+/// SetReal + DoStep + GetReal of three outputs per step). Figures in docs/fmi.md.
+#[test]
+#[ignore = "benchmark: cargo test --release -p oscillator-fmu --test fmu -- --ignored --nocapture"]
+fn throughput_ffi_vs_direct() {
+    use std::time::Instant;
+    let n = 2_000_000;
+    let h = 1e-3;
+    let mut o = Oscillator::new();
+    o.initialized = true;
+    let t0 = Instant::now();
+    let mut acc = 0.0;
+    for i in 0..n {
+        o.force = [1e-3 * (i % 10) as f64, 0.0, 0.0];
+        o.advance(h);
+        acc += o.x + o.v;
+    }
+    let direct = t0.elapsed().as_secs_f64() / n as f64;
+    let s = started(&[]);
+    let vrs = [vr::POSITION, vr::VELOCITY, vr::ACCELERATION];
+    let mut out = [0.0; 3];
+    let t0 = Instant::now();
+    for i in 0..n {
+        let f = 1e-3 * (i % 10) as f64;
+        assert_eq!(s.set_real(&[vr::FORCE], &[f]), OK);
+        assert_eq!(s.do_step(i as f64 * h, h), OK);
+        let st = unsafe { (fmu().fmi2GetReal)(s.c, vrs.as_ptr(), 3, out.as_mut_ptr()) };
+        assert_eq!(st, OK);
+        acc += out[0];
+    }
+    let ffi = t0.elapsed().as_secs_f64() / n as f64;
+    eprintln!(
+        "oscillator: direct {:.1} ns/step, through FMI {:.1} ns/step (set+step+get), overhead {:.1} ns ({acc:.3})",
+        direct * 1e9,
+        ffi * 1e9,
+        (ffi - direct) * 1e9
+    );
+}
