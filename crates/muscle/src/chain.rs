@@ -10,7 +10,18 @@
 //!   m_j x_j'' = F_{j+1} - F_j                                   j = 1..N-1
 //!   prescribed end:  x_N = X(t),  F_end = F_N + m_N X''(t)
 //!   load end:        (m + m_N) x_N'' = k (x0 - x_N) - b x_N' - F_N,  F_end = F_N + m_N x_N''
+//!   tendon:          m_N x_N'' = F_T(X(t) - x_N) - F_N,  F_end = F_T     (X = MTU length)
 //! ```
+//!
+//! **Tendon** (spec section 6): a massless series elastic element between mass `N` and the
+//! prescribed MTU end, `F_T(l_t) = F0 T(k_t (l_t / l_ts - 1))` with the curve `T` of
+//! [`MuscleCurves::tendon`] (`F_T = 0` for `l_t <= l_ts`) and stored energy
+//! `U_T = F0 (l_ts / k_t) [I(k_t e) - I(0)]`, `I = \int T`, so that `dU_T / dl_t = F_T`.
+//! With a tendon, mass `N` is free and the prescribed motion is the MTU length. A massless
+//! muscle (`n_masses = 0`) with a tendon is rejected at validation: the classic equilibrium
+//! formulation needs `F_V` inverted for the fibre velocity, which has no solution at `a = 0`
+//! without damping; give the chain at least one point mass instead. A tendon also requires a
+//! prescribed end (the oscillator load couples directly to the muscle in Chapters 2-3, 6).
 //!
 //! The massless root model is one segment without internal mass: with a prescribed end it
 //! has no mechanical state (force is algebraic), with the load it is `m l'' = k (x0 - l) -
@@ -21,12 +32,12 @@
 //!
 //! ```text
 //!   W_CE' = -sum_j F_CE,j w_j      (work done by the contractile elements)
-//!   W_end' = -F_end v_N            (work delivered to the end)
+//!   W_end' = -F_end v_end          (work delivered to the end; v_end = X' with a tendon)
 //!   D'     =  sum_j F_damp,j w_j   (dissipated by damping, >= 0)
 //! ```
 //!
 //! and the energy balance `W_CE = W_end + dK + dU + D` (`K = sum 1/2 m_j v_j^2`,
-//! `U = sum_j U_P(l_j)`) holds identically for the exact solution; a test asserts it for
+//! `U = sum_j U_P(l_j) + U_T`) holds identically for the exact solution; a test asserts it for
 //! the numerical one.
 
 use crate::activation::Activation;
@@ -117,6 +128,53 @@ pub mod quad {
     pub const N: usize = 3;
 }
 
+/// The series tendon at its scale (spec section 6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tendon {
+    /// Maximum isometric force of the muscle `F0` (N).
+    pub f0: f64,
+    /// Slack length `l_ts` (m), scaled.
+    pub slack_length: f64,
+    /// Stiffness factor `k_t` on the strain axis.
+    pub stiffness_factor: f64,
+}
+
+/// Tendon force and stiffness at one length.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TendonForce {
+    /// `F_T` (N).
+    pub force: f64,
+    /// `dF_T / dl_t` (N/m).
+    pub stiffness: f64,
+}
+
+impl Tendon {
+    /// Force and stiffness at tendon length `l_t` (`F_T = 0` while slack).
+    #[inline]
+    pub fn eval(&self, curves: &MuscleCurves, l_t: f64) -> TendonForce {
+        let e = l_t / self.slack_length - 1.0;
+        if e <= 0.0 {
+            return TendonForce::default();
+        }
+        let c = curves.tendon.eval(self.stiffness_factor * e);
+        TendonForce {
+            force: self.f0 * c.y,
+            stiffness: self.f0 * c.dydx * self.stiffness_factor / self.slack_length,
+        }
+    }
+
+    /// Stored elastic energy `U_T(l_t)` (J; 0 while slack), with `dU_T / dl_t = F_T`.
+    pub fn elastic_energy(&self, curves: &MuscleCurves, l_t: f64) -> f64 {
+        let e = l_t / self.slack_length - 1.0;
+        if e <= 0.0 {
+            return 0.0;
+        }
+        let k = self.stiffness_factor;
+        self.f0 * self.slack_length / k
+            * (curves.tendon.integral(k * e) - curves.tendon.integral(0.0))
+    }
+}
+
 /// The muscle model: configuration plus the current inputs (excitation, end motion).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
@@ -130,6 +188,8 @@ pub struct Chain {
     /// Muscle mass carried by node `j` (index `j - 1`), added mass included (kg).
     node_mass: Vec<f64>,
     end: EndCondition,
+    /// Series tendon (only with a prescribed end and `n_masses >= 1`).
+    tendon: Option<Tendon>,
     /// Current excitation `u`.
     u: f64,
 }
@@ -147,16 +207,25 @@ pub struct Observation {
     pub force: f64,
     /// Force of the last segment `F_N` (N).
     pub segment_force: f64,
-    /// Muscle length = position of the end mass (m).
+    /// Length at the moving end (m): the muscle length (position of the end mass) without a
+    /// tendon, the MTU length with one.
     pub length: f64,
-    /// Muscle velocity (m/s, negative shortening).
+    /// Velocity of the moving end (m/s, negative shortening).
     pub velocity: f64,
-    /// Acceleration of the end (m/s^2).
+    /// Acceleration of the moving end (m/s^2).
     pub acceleration: f64,
+    /// Muscle length = position of the end mass `x_N` (m; equals `length` without a tendon).
+    pub muscle_length: f64,
+    /// Muscle velocity `v_N` (m/s).
+    pub muscle_velocity: f64,
+    /// Tendon length `length - muscle_length` (m; 0 without a tendon).
+    pub tendon_length: f64,
     /// Kinetic energy `K` (J).
     pub kinetic: f64,
-    /// Passive elastic energy `U` (J).
+    /// Elastic energy `U` (J): passive elastic energy of the segments plus `tendon_energy`.
     pub elastic: f64,
+    /// Tendon elastic energy `U_T` (J; 0 without a tendon).
+    pub tendon_energy: f64,
     /// Work done by the CEs so far (J).
     pub ce_work: f64,
     /// Work delivered to the end so far (J).
@@ -180,11 +249,19 @@ impl Chain {
         if let EndCondition::Load(load) = &end {
             load.validate()?;
         }
-        if params.tendon {
+        if params.tendon && params.n_masses == 0 {
             return Err(Error::param(
                 "tendon",
                 true,
-                "the series tendon is not implemented in this version of the library",
+                "a tendon needs a muscle with point masses: set n_masses >= 1 \
+                 (the massless muscle with a tendon, n_masses = 0, is not supported)",
+            ));
+        }
+        if params.tendon && matches!(end, EndCondition::Load(_)) {
+            return Err(Error::param(
+                "tendon",
+                true,
+                "a tendon needs a prescribed MTU end (EndCondition::Prescribed), not the load",
             ));
         }
         if params.history_effects {
@@ -218,7 +295,13 @@ impl Chain {
             edot0: params.max_strain_rate,
             damping: params.damping,
         };
+        let tendon = params.tendon.then_some(Tendon {
+            f0: d.f0,
+            slack_length: d.tendon_slack,
+            stiffness_factor: params.tendon_stiffness_factor,
+        });
         Ok(Chain {
+            tendon,
             act: params.activation(),
             curves: curves.unwrap_or_default(),
             derived: d,
@@ -259,6 +342,10 @@ impl Chain {
     pub fn node_masses(&self) -> &[f64] {
         &self.node_mass
     }
+    /// The series tendon, if any.
+    pub fn tendon(&self) -> Option<&Tendon> {
+        self.tendon.as_ref()
+    }
     /// Current excitation.
     pub fn excitation(&self) -> f64 {
         self.u
@@ -293,8 +380,10 @@ impl Chain {
     /// Number of free point masses (mechanical degrees of freedom).
     pub fn n_free(&self) -> usize {
         match self.end {
-            EndCondition::Prescribed(_) => self.params.n_masses.saturating_sub(1),
-            EndCondition::Load(_) => self.n_seg,
+            EndCondition::Prescribed(_) if self.tendon.is_none() => {
+                self.params.n_masses.saturating_sub(1)
+            }
+            _ => self.n_seg,
         }
     }
 
@@ -305,7 +394,8 @@ impl Chain {
 
     /// A consistent initial state at time `t0`: activation `a0`; for a prescribed end the
     /// masses evenly spaced up to `X(t0)` with velocities varying linearly to `X'(t0)`; for the
-    /// load, at rest at the passive equilibrium `k (x0 - l) = F0 F_P(l / l0)`.
+    /// load, at rest at the passive equilibrium `k (x0 - l) = F0 F_P(l / l0)`; with a tendon,
+    /// the end mass at the passive equilibrium `F_T(X - l) = F0 F_P(l / l0)`.
     pub fn initial_state(&self, t0: f64, a0: f64) -> Vec<f64> {
         let mut y = vec![0.0; self.n_state()];
         y[0] = a0;
@@ -313,7 +403,10 @@ impl Chain {
         let (xn, vn) = match self.end {
             EndCondition::Prescribed(m) => {
                 let (x, v, _) = m.eval(t0);
-                (x, v)
+                match &self.tendon {
+                    Some(td) => (self.tendon_equilibrium(td, x), v),
+                    None => (x, v),
+                }
             }
             EndCondition::Load(load) => (self.passive_equilibrium(&load), 0.0),
         };
@@ -346,10 +439,31 @@ impl Chain {
         0.5 * (lo + hi)
     }
 
-    /// Positions and velocities of nodes `0..=N` (node 0 fixed) and the end acceleration
-    /// if prescribed.
+    /// Muscle length at which the passive muscle balances the tendon at MTU length `l_mtu`.
+    fn tendon_equilibrium(&self, td: &Tendon, l_mtu: f64) -> f64 {
+        let l0 = self.derived.l0;
+        let f0 = self.derived.f0;
+        let r = |l: f64| {
+            td.eval(&self.curves, l_mtu - l).force
+                - f0 * self.curves.passive_force_length.value(l / l0)
+        };
+        // r decreases in l: r(0) = F_T(l_mtu) >= 0, r(l_mtu) = -F0 F_P <= 0.
+        let (mut lo, mut hi) = (0.0, l_mtu.max(0.0));
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if r(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// Positions and velocities of nodes `0..=N` (node 0 fixed) and the prescribed end's
+    /// `(X, X', X'')` if prescribed (the MTU end with a tendon, node N without).
     #[inline]
-    fn nodes(&self, t: f64, y: &[f64], x: &mut [f64], v: &mut [f64]) -> Option<f64> {
+    fn nodes(&self, t: f64, y: &[f64], x: &mut [f64], v: &mut [f64]) -> Option<(f64, f64, f64)> {
         x[0] = 0.0;
         v[0] = 0.0;
         for j in 1..=self.n_free() {
@@ -359,15 +473,17 @@ impl Chain {
         match self.end {
             EndCondition::Prescribed(m) => {
                 let (xe, ve, ae) = m.eval(t);
-                x[self.n_seg] = xe;
-                v[self.n_seg] = ve;
-                Some(ae)
+                if self.tendon.is_none() {
+                    x[self.n_seg] = xe;
+                    v[self.n_seg] = ve;
+                }
+                Some((xe, ve, ae))
             }
             EndCondition::Load(_) => None,
         }
     }
 
-    /// Evaluate every segment; returns the end acceleration.
+    /// Evaluate every segment (and the tendon); returns what [`EndState`] describes.
     #[inline]
     fn forces(
         &self,
@@ -376,23 +492,53 @@ impl Chain {
         x: &mut [f64],
         v: &mut [f64],
         fs: &mut [SegmentForce],
-    ) -> f64 {
+    ) -> EndState {
         let a = y[0];
-        let prescribed_acc = self.nodes(t, y, x, v);
+        let prescribed = self.nodes(t, y, x, v);
         for j in 1..=self.n_seg {
             fs[j - 1] = self
                 .seg
                 .eval(&self.curves, a, x[j] - x[j - 1], v[j] - v[j - 1]);
         }
-        match (self.end, prescribed_acc) {
+        let n = self.n_seg;
+        let f_n = fs[n - 1].force;
+        let m_n = self.node_mass[n - 1];
+        match (self.end, prescribed) {
             (EndCondition::Load(load), _) => {
-                let n = self.n_seg;
-                let m = load.mass + self.node_mass[n - 1];
-                (load.stiffness * (load.rest_length - x[n]) - load.damping * v[n] - fs[n - 1].force)
-                    / m
+                let m = load.mass + m_n;
+                let acc =
+                    (load.stiffness * (load.rest_length - x[n]) - load.damping * v[n] - f_n) / m;
+                EndState {
+                    acc_n: acc,
+                    pos: x[n],
+                    vel: v[n],
+                    acc,
+                    force: f_n + m_n * acc,
+                    tendon: TendonForce::default(),
+                }
             }
-            (_, Some(acc)) => acc,
-            (_, None) => 0.0,
+            (_, Some((xe, ve, ae))) => match &self.tendon {
+                Some(td) => {
+                    let tf = td.eval(&self.curves, xe - x[n]);
+                    EndState {
+                        acc_n: (tf.force - f_n) / m_n,
+                        pos: xe,
+                        vel: ve,
+                        acc: ae,
+                        force: tf.force,
+                        tendon: tf,
+                    }
+                }
+                None => EndState {
+                    acc_n: ae,
+                    pos: xe,
+                    vel: ve,
+                    acc: ae,
+                    force: f_n + m_n * ae,
+                    tendon: TendonForce::default(),
+                },
+            },
+            (_, None) => unreachable!("a prescribed end always has a motion"),
         }
     }
 
@@ -418,7 +564,7 @@ impl Chain {
     /// Observe the state `y` (with quadratures `q`) at time `t`.
     pub fn observe(&self, t: f64, y: &[f64], q: &[f64]) -> Observation {
         self.with_scratch(|x, v, fs| {
-            let acc = self.forces(t, y, x, v, fs);
+            let end = self.forces(t, y, x, v, fs);
             let n = self.n_seg;
             let mut kinetic = 0.0;
             let mut elastic = 0.0;
@@ -428,18 +574,29 @@ impl Chain {
                 elastic += self.seg.elastic_energy(&self.curves, x[j] - x[j - 1]);
                 fa += fs[j - 1].fa;
             }
+            let (tendon_length, tendon_energy) = match &self.tendon {
+                Some(td) => {
+                    let lt = end.pos - x[n];
+                    (lt, td.elastic_energy(&self.curves, lt))
+                }
+                None => (0.0, 0.0),
+            };
             let f_n = fs[n - 1].force;
             Observation {
                 t,
                 activation: y[0],
                 excitation: self.u,
-                force: f_n + self.node_mass[n - 1] * acc,
+                force: end.force,
                 segment_force: f_n,
-                length: x[n],
-                velocity: v[n],
-                acceleration: acc,
+                length: end.pos,
+                velocity: end.vel,
+                acceleration: end.acc,
+                muscle_length: x[n],
+                muscle_velocity: v[n],
+                tendon_length,
                 kinetic,
-                elastic,
+                elastic: elastic + tendon_energy,
+                tendon_energy,
                 ce_work: q[quad::W_CE],
                 work: q[quad::W_END],
                 dissipated: q[quad::DISSIPATED],
@@ -467,11 +624,26 @@ impl Chain {
         for j in 1..=self.n_free() {
             acc[j - 1] = dy[2 * j];
         }
-        if let EndCondition::Prescribed(m) = self.end {
+        if let (EndCondition::Prescribed(m), None) = (self.end, &self.tendon) {
             acc[n - 1] = m.eval(t).2;
         }
         acc
     }
+}
+
+/// The moving end at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EndState {
+    /// Acceleration of node N (the right-hand side of its equation when free).
+    acc_n: f64,
+    /// Position, velocity and acceleration of the moving end (MTU end with a tendon).
+    pos: f64,
+    vel: f64,
+    acc: f64,
+    /// Force on the moving end `F_end` (N).
+    force: f64,
+    /// Tendon force and stiffness (zero without a tendon).
+    tendon: TendonForce,
 }
 
 impl StiffSystem for Chain {
@@ -490,7 +662,7 @@ impl StiffSystem for Chain {
 
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>) {
         self.with_scratch(|x, v, fs| {
-            let acc_end = self.forces(t, y, x, v, fs);
+            let end = self.forces(t, y, x, v, fs);
             dy[0] = self.act.rate(self.u, y[0]);
             let n = self.n_seg;
             let nf = self.n_free();
@@ -499,7 +671,7 @@ impl StiffSystem for Chain {
                 dy[2 * j] = if j < n {
                     (fs[j].force - fs[j - 1].force) / self.node_mass[j - 1]
                 } else {
-                    acc_end
+                    end.acc_n
                 };
             }
             if let Some(g) = g {
@@ -510,9 +682,8 @@ impl StiffSystem for Chain {
                     p_ce -= fs[j - 1].f_ce * w;
                     p_d += fs[j - 1].f_damp * w;
                 }
-                let f_end = fs[n - 1].force + self.node_mass[n - 1] * acc_end;
                 g[quad::W_CE] = p_ce;
-                g[quad::W_END] = -f_end * v[n];
+                g[quad::W_END] = -end.force * end.vel;
                 g[quad::DISSIPATED] = p_d;
             }
         })
@@ -527,7 +698,7 @@ impl StiffSystem for Chain {
         }
         let nb = 2 * nf;
         self.with_scratch(|x, v, fs| {
-            self.forces(t, y, x, v, fs);
+            let end = self.forces(t, y, x, v, fs);
             let n = self.n_seg;
             let ix = |j: usize| 2 * (j - 1); // body index of x_j
             for j in 1..=nf {
@@ -538,10 +709,11 @@ impl StiffSystem for Chain {
                     let nx = &fs[j];
                     (self.node_mass[j - 1], Some(nx), nx.df_da - fj.df_da)
                 } else {
-                    let EndCondition::Load(load) = self.end else {
-                        unreachable!("the end node is free only with a load")
+                    let m = match self.end {
+                        EndCondition::Load(load) => load.mass + self.node_mass[j - 1],
+                        EndCondition::Prescribed(_) => self.node_mass[j - 1], // tendon
                     };
-                    (load.mass + self.node_mass[j - 1], None, -fj.df_da)
+                    (m, None, -fj.df_da)
                 };
                 // Segment j couples x_{j-1}, v_{j-1} and x_j, v_j.
                 if j > 1 {
@@ -559,6 +731,9 @@ impl StiffSystem for Chain {
                 } else if let EndCondition::Load(load) = self.end {
                     dxx -= load.stiffness;
                     dvv -= load.damping;
+                } else {
+                    // Tendon: F_T(X - x_N), dF_T / dx_N = -k_T.
+                    dxx -= end.tendon.stiffness;
                 }
                 jac.body.set(rv, rx, dxx / m);
                 jac.body.set(rv, rv, dvv / m);

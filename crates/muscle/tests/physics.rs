@@ -218,7 +218,7 @@ fn undamped_passive_cycle_is_reported() {
 }
 
 /// The analytic Jacobian against central finite differences of the right-hand side, for
-/// both end conditions, active and at rest, with damping and added mass.
+/// both end conditions and the tendon, active and at rest, with damping and added mass.
 #[test]
 fn analytic_jacobian_matches_finite_differences() {
     let mut cases = Vec::new();
@@ -239,6 +239,19 @@ fn analytic_jacobian_matches_finite_differences() {
     };
     p.added_mass_distributed = true;
     cases.push(Chain::new(p.clone(), EndCondition::Prescribed(motion), None).unwrap());
+    // Series tendon (spec section 6): mass N free, pulled by F_T(X - x_N); the MTU motion
+    // keeps the tendon stretched into its toe and linear regions.
+    let mut pt = p.clone();
+    pt.tendon = true;
+    pt.tendon_stiffness_factor = 1.7;
+    let lts = pt.derived().tendon_slack;
+    let mtu = Motion::Sinusoid {
+        mean: l0 + 1.03 * lts,
+        amplitude: 0.1 * l0,
+        frequency: 1.0,
+        t_short: 0.1,
+    };
+    cases.push(Chain::new(pt, EndCondition::Prescribed(mtu), None).unwrap());
     p.n_masses = 0;
     p.added_mass = 0.0;
     cases.push(Chain::new(p, EndCondition::Load(load), None).unwrap());
