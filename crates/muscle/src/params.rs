@@ -100,6 +100,10 @@ impl Default for MuscleParams {
     }
 }
 
+/// Number of point masses of the mass-enhanced model when one is asked for without a
+/// number (the thesis's N = 16; Chapter 4's mass 9 of 16 sits at 56 % of the length).
+pub const DEFAULT_N_MASSES: usize = 16;
+
 /// Names of the shipped presets.
 pub const PRESETS: [&str; 3] = ["fibre_bundle_fast", "fibre_bundle_slow", "rat_plantaris"];
 
