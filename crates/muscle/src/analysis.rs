@@ -54,6 +54,10 @@ pub struct CycleSummary {
     pub ce_work: f64,
     /// Energy dissipated by damping (J).
     pub dissipated: f64,
+    /// Work of the force-enhancement element (J; part of `ce_work`, 0 without history).
+    pub fe_work: f64,
+    /// Work of the force-depression element (J; part of `ce_work`, <= 0 in practice).
+    pub fd_work: f64,
     /// Change of kinetic energy over the cycle (J; ~0 in steady state).
     pub d_kinetic: f64,
     /// Change of elastic energy over the cycle (J).
@@ -97,10 +101,13 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
     let w_floor = 1e-3 * d.f0 * d.l0;
     let n_seg = sim.chain().n_segments() as f64;
     let edot0 = sim.chain().params().max_strain_rate;
+    // Head: activation (1) and, with the history element, W_c (F0 l0); then (x, v) pairs.
+    let h0 = if sim.chain().has_history() { 2 } else { 1 };
     let y_scale: Vec<f64> = (0..sim.y().len())
         .map(|i| match i {
             0 => 1.0,
-            i if i % 2 == 1 => d.l0 / n_seg,
+            i if i < h0 => d.f0 * d.l0,
+            i if (i - h0) % 2 == 0 => d.l0 / n_seg,
             _ => d.l0 * edot0 / n_seg,
         })
         .collect();
@@ -202,6 +209,8 @@ fn summarize(
         work,
         ce_work: end.ce_work - start.ce_work,
         dissipated: end.dissipated - start.dissipated,
+        fe_work: end.fe_work - start.fe_work,
+        fd_work: end.fd_work - start.fd_work,
         d_kinetic: end.kinetic - start.kinetic,
         d_elastic: end.elastic - start.elastic,
         w_star: work / d.mass,

@@ -27,11 +27,32 @@
 //! has no mechanical state (force is algebraic), with the load it is `m l'' = k (x0 - l) -
 //! b l' - F(a, l, l')`.
 //!
-//! **State** `y = (a | x_1, v_1, x_2, v_2, ...)` over the free masses (head = activation;
+//! **History-dependent element** (spec section 7; massless root model only): a force
+//! `F_H = F_FE + F_FD` in parallel with the CE, see [`HistoryState`] for the discrete part.
+//!
+//! ```text
+//!   F_FD = -c_FD a_max W_c / l0            while active and W_c > 0  (c_FD = 0.3387)
+//!   F_FE =  f a_max F0 (l - l_e) / l_e E^(l_e / l0)   while enhanced and l > l_e
+//!   W_c' = -F v  while active (W_c = 0 when a rises above 0.5 u_max),   else 0
+//! ```
+//!
+//! `a_max` is the maximum activation reached since the threshold up-crossing (exact for
+//! piecewise-constant excitation: `a` is monotone between switches), `f = 1` in the active
+//! period and `1/2` after the down-crossing (residual enhancement). Reconstruction of the
+//! residual rule (documented choice): the halved element keeps following `l - l_e`
+//! ("kept until `l < l_e`"), and the enhanced state ends for the cycle the first time
+//! `l < l_e`. `E^` is the piecewise-linear reconstruction of Fig. 3.3A through (0.6, 0.2),
+//! (1.0, 1.0), (1.4, 2.4), constant outside. The threshold and `l < l_e` crossings are
+//! located by [`crate::simulation::Simulation`] (bisection to 1e-9 s); `W_c` is a head state.
+//! The history element and a tendon or point masses are not combined (rejected at validation:
+//! the thesis uses the element with the root model only).
+//!
+//! **State** `y = (a [, W_c] | x_1, v_1, x_2, v_2, ...)` over the free masses (head = activation;
 //! body banded with `kl = 3`, `ku = 2`), **quadratures** `q = (W_CE, W_end, D)`:
 //!
 //! ```text
-//!   W_CE' = -sum_j F_CE,j w_j      (work done by the contractile elements)
+//!   W_CE' = -sum_j F_CE,j w_j      (work done by the contractile elements, history
+//!                                   element included: -(F_CE + F_H) w)
 //!   W_end' = -F_end v_end          (work delivered to the end; v_end = X' with a tendon)
 //!   D'     =  sum_j F_damp,j w_j   (dissipated by damping, >= 0)
 //! ```
@@ -124,8 +145,12 @@ pub mod quad {
     pub const W_END: usize = 1;
     /// Energy dissipated by the parallel dampers (J).
     pub const DISSIPATED: usize = 2;
+    /// Work done by the force-enhancement element, `\int -F_FE w` (J; part of `W_CE`).
+    pub const FE_WORK: usize = 3;
+    /// Work done by the force-depression element, `\int -F_FD w` (J; part of `W_CE`).
+    pub const FD_WORK: usize = 4;
     /// Number of quadratures.
-    pub const N: usize = 3;
+    pub const N: usize = 5;
 }
 
 /// The series tendon at its scale (spec section 6).
@@ -175,6 +200,65 @@ impl Tendon {
     }
 }
 
+/// Non-dimensional force-depression coefficient `c_FD` (eq. 3.6).
+pub const C_FD: f64 = 0.3387;
+
+/// `E^(l_e / l0)`: piecewise-linear reconstruction of Fig. 3.3A through (0.6, 0.2),
+/// (1.0, 1.0), (1.4, 2.4), constant outside (spec section 7).
+pub fn enhancement_modulus(le_hat: f64) -> f64 {
+    const P: [(f64, f64); 3] = [(0.6, 0.2), (1.0, 1.0), (1.4, 2.4)];
+    if le_hat <= P[0].0 {
+        return P[0].1;
+    }
+    for w in P.windows(2) {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        if le_hat <= x1 {
+            return y0 + (y1 - y0) * (le_hat - x0) / (x1 - x0);
+        }
+    }
+    P[2].1
+}
+
+/// Discrete state of the history-dependent element, updated at events (threshold
+/// crossings of the activation, `l < l_e`) by the simulation driver. Part of the model's
+/// state: it is cloned with the [`Chain`] and can be read and restored.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HistoryState {
+    /// In the active period: `a` rose above the threshold and has not fallen below it.
+    pub active: bool,
+    /// `l_e` is set and the enhancement element may act (cleared when `l < l_e`).
+    pub enhanced: bool,
+    /// After the down-crossing: the enhancement is halved (residual enhancement).
+    pub residual: bool,
+    /// Muscle length at the threshold up-crossing `l_e` (m).
+    pub l_e: f64,
+    /// Maximum activation reached in the current cycle up to the last update.
+    pub a_hold: f64,
+    /// Largest excitation seen so far, `u_max`; the threshold is `0.5 u_max`.
+    pub u_max: f64,
+}
+
+/// History forces and partial derivatives at one state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct HistoryForce {
+    fe: f64,
+    fd: f64,
+    df_dl: f64,
+    df_da: f64,
+    df_dwc: f64,
+}
+
+/// Kinds of history events (see [`Chain::history_event`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HistoryEvent {
+    /// Activation rose above `0.5 u_max`.
+    ThresholdUp,
+    /// Activation fell below `0.5 u_max`.
+    ThresholdDown,
+    /// The muscle shortened below `l_e`.
+    BelowLe,
+}
+
 /// The muscle model: configuration plus the current inputs (excitation, end motion).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
@@ -190,6 +274,10 @@ pub struct Chain {
     end: EndCondition,
     /// Series tendon (only with a prescribed end and `n_masses >= 1`).
     tendon: Option<Tendon>,
+    /// History-dependent element enabled (massless model only).
+    history: bool,
+    /// Its discrete state.
+    hist: HistoryState,
     /// Current excitation `u`.
     u: f64,
 }
@@ -232,6 +320,16 @@ pub struct Observation {
     pub work: f64,
     /// Energy dissipated so far (J).
     pub dissipated: f64,
+    /// Force-enhancement force `F_FE` (N; 0 without the history element).
+    pub force_enhancement: f64,
+    /// Force-depression force `F_FD` (N, <= 0).
+    pub force_depression: f64,
+    /// Work done since the threshold up-crossing `W_c` (J).
+    pub active_work: f64,
+    /// Work done by the force-enhancement element so far (J; included in `ce_work`).
+    pub fe_work: f64,
+    /// Work done by the force-depression element so far (J; included in `ce_work`).
+    pub fd_work: f64,
     /// Mean `F_A` over segments.
     pub fa: f64,
     /// `F_V` of the last segment.
@@ -264,11 +362,12 @@ impl Chain {
                 "a tendon needs a prescribed MTU end (EndCondition::Prescribed), not the load",
             ));
         }
-        if params.history_effects {
+        if params.history_effects && params.n_masses > 0 {
             return Err(Error::param(
                 "history_effects",
                 true,
-                "history-dependent effects are not implemented in this version of the library",
+                "the history-dependent element is implemented for the massless root model only: \
+                 set n_masses = 0 (and no tendon)",
             ));
         }
         let d = params.derived();
@@ -302,6 +401,8 @@ impl Chain {
         });
         Ok(Chain {
             tendon,
+            history: params.history_effects,
+            hist: HistoryState::default(),
             act: params.activation(),
             curves: curves.unwrap_or_default(),
             derived: d,
@@ -350,6 +451,114 @@ impl Chain {
     pub fn excitation(&self) -> f64 {
         self.u
     }
+    /// True when the history-dependent element is enabled.
+    pub fn has_history(&self) -> bool {
+        self.history
+    }
+    /// The history element's discrete state.
+    pub fn history_state(&self) -> &HistoryState {
+        &self.hist
+    }
+    /// Restore the history element's discrete state (restart the integrator afterwards).
+    pub fn set_history_state(&mut self, h: HistoryState) {
+        self.hist = h;
+    }
+
+    /// Index of the first body component (after `a` and, with history, `W_c`).
+    #[inline]
+    fn h0(&self) -> usize {
+        if self.history {
+            2
+        } else {
+            1
+        }
+    }
+
+    /// Activation threshold `0.5 u_max` of the history element.
+    pub fn history_threshold(&self) -> f64 {
+        0.5 * self.hist.u_max
+    }
+
+    /// Event functions of the history element at `(t, y)`: `(a - threshold, l - l_e)`.
+    pub fn history_event_values(&self, t: f64, y: &[f64]) -> (f64, f64) {
+        let l = self.node_kinematics(t, y).0[self.n_seg];
+        (y[0] - self.history_threshold(), l - self.hist.l_e)
+    }
+
+    /// The event (if any) between event values `g0` (interval start) and `g1` (end).
+    pub fn history_event(&self, g0: (f64, f64), g1: (f64, f64)) -> Option<HistoryEvent> {
+        if !self.history || self.hist.u_max <= 0.0 {
+            return None;
+        }
+        if !self.hist.active && g0.0 < 0.0 && g1.0 >= 0.0 {
+            return Some(HistoryEvent::ThresholdUp);
+        }
+        if self.hist.active && g0.0 >= 0.0 && g1.0 < 0.0 {
+            return Some(HistoryEvent::ThresholdDown);
+        }
+        if self.hist.enhanced && g0.1 >= 0.0 && g1.1 < 0.0 {
+            return Some(HistoryEvent::BelowLe);
+        }
+        None
+    }
+
+    /// Apply a history event at `(t, y)`; `y` may be modified (`W_c = 0` at the up-crossing).
+    pub fn apply_history_event(&mut self, ev: HistoryEvent, t: f64, y: &mut [f64]) {
+        let a = y[0];
+        match ev {
+            HistoryEvent::ThresholdUp => {
+                let l = self.node_kinematics(t, y).0[self.n_seg];
+                self.hist.active = true;
+                self.hist.enhanced = true;
+                self.hist.residual = false;
+                self.hist.l_e = l;
+                self.hist.a_hold = a;
+                y[1] = 0.0;
+            }
+            HistoryEvent::ThresholdDown => {
+                self.hist.a_hold = self.hist.a_hold.max(a);
+                self.hist.active = false;
+                self.hist.residual = self.hist.enhanced;
+            }
+            HistoryEvent::BelowLe => {
+                self.hist.enhanced = false;
+                self.hist.residual = false;
+            }
+        }
+    }
+
+    /// Record the activation at an interval end (keeps `a_max` the running maximum).
+    pub fn note_activation(&mut self, a: f64) {
+        if self.hist.active {
+            self.hist.a_hold = self.hist.a_hold.max(a);
+        }
+    }
+
+    /// History forces at activation `a`, `W_c`, muscle length `l`.
+    #[inline]
+    fn history_force(&self, a: f64, wc: f64, l: f64) -> HistoryForce {
+        let h = &self.hist;
+        let mut r = HistoryForce::default();
+        let (amax, damax) = if h.active && a > h.a_hold {
+            (a, 1.0)
+        } else {
+            (h.a_hold, 0.0)
+        };
+        let l0 = self.derived.l0;
+        if h.active && wc > 0.0 {
+            r.fd = -C_FD * amax * wc / l0;
+            r.df_dwc = -C_FD * amax / l0;
+            r.df_da += -C_FD * damax * wc / l0;
+        }
+        if h.enhanced && (h.active || h.residual) && l > h.l_e {
+            let f = if h.active { 1.0 } else { 0.5 };
+            let k = f * self.derived.f0 * enhancement_modulus(h.l_e / l0) / h.l_e;
+            r.fe = amax * k * (l - h.l_e);
+            r.df_dl = amax * k;
+            r.df_da += damax * k * (l - h.l_e);
+        }
+        r
+    }
 
     /// Set the excitation (validated: finite, in [0, 1]).
     pub fn set_excitation(&mut self, u: f64) -> Result<()> {
@@ -361,6 +570,7 @@ impl Chain {
             });
         }
         self.u = u;
+        self.hist.u_max = self.hist.u_max.max(u);
         Ok(())
     }
 
@@ -389,7 +599,7 @@ impl Chain {
 
     /// Number of state components.
     pub fn n_state(&self) -> usize {
-        1 + 2 * self.n_free()
+        self.h0() + 2 * self.n_free()
     }
 
     /// A consistent initial state at time `t0`: activation `a0`; for a prescribed end the
@@ -400,6 +610,7 @@ impl Chain {
         let mut y = vec![0.0; self.n_state()];
         y[0] = a0;
         let n = self.n_seg;
+        let h0 = self.h0();
         let (xn, vn) = match self.end {
             EndCondition::Prescribed(m) => {
                 let (x, v, _) = m.eval(t0);
@@ -412,8 +623,8 @@ impl Chain {
         };
         for j in 1..=self.n_free() {
             let f = j as f64 / n as f64;
-            y[2 * j - 1] = f * xn;
-            y[2 * j] = f * vn;
+            y[h0 + 2 * j - 2] = f * xn;
+            y[h0 + 2 * j - 1] = f * vn;
         }
         y
     }
@@ -466,9 +677,10 @@ impl Chain {
     fn nodes(&self, t: f64, y: &[f64], x: &mut [f64], v: &mut [f64]) -> Option<(f64, f64, f64)> {
         x[0] = 0.0;
         v[0] = 0.0;
+        let h0 = self.h0();
         for j in 1..=self.n_free() {
-            x[j] = y[2 * j - 1];
-            v[j] = y[2 * j];
+            x[j] = y[h0 + 2 * j - 2];
+            v[j] = y[h0 + 2 * j - 1];
         }
         match self.end {
             EndCondition::Prescribed(m) => {
@@ -501,9 +713,18 @@ impl Chain {
                 .eval(&self.curves, a, x[j] - x[j - 1], v[j] - v[j - 1]);
         }
         let n = self.n_seg;
+        let mut hist = HistoryForce::default();
+        if self.history {
+            // Massless model: one segment, its length is the muscle length.
+            hist = self.history_force(a, y[1], x[n]);
+            let f = &mut fs[n - 1];
+            f.force += hist.fe + hist.fd;
+            f.df_dl += hist.df_dl;
+            f.df_da += hist.df_da;
+        }
         let f_n = fs[n - 1].force;
         let m_n = self.node_mass[n - 1];
-        match (self.end, prescribed) {
+        let end = match (self.end, prescribed) {
             (EndCondition::Load(load), _) => {
                 let m = load.mass + m_n;
                 let acc =
@@ -515,6 +736,7 @@ impl Chain {
                     acc,
                     force: f_n + m_n * acc,
                     tendon: TendonForce::default(),
+                    hist: HistoryForce::default(),
                 }
             }
             (_, Some((xe, ve, ae))) => match &self.tendon {
@@ -527,6 +749,7 @@ impl Chain {
                         acc: ae,
                         force: tf.force,
                         tendon: tf,
+                        hist: HistoryForce::default(),
                     }
                 }
                 None => EndState {
@@ -536,10 +759,12 @@ impl Chain {
                     acc: ae,
                     force: f_n + m_n * ae,
                     tendon: TendonForce::default(),
+                    hist: HistoryForce::default(),
                 },
             },
             (_, None) => unreachable!("a prescribed end always has a motion"),
-        }
+        };
+        EndState { hist, ..end }
     }
 
     fn with_scratch<R>(
@@ -600,6 +825,11 @@ impl Chain {
                 ce_work: q[quad::W_CE],
                 work: q[quad::W_END],
                 dissipated: q[quad::DISSIPATED],
+                force_enhancement: end.hist.fe,
+                force_depression: end.hist.fd,
+                active_work: if self.history { y[1] } else { 0.0 },
+                fe_work: q[quad::FE_WORK],
+                fd_work: q[quad::FD_WORK],
                 fa: fa / n as f64,
                 fv: fs[n - 1].fv,
             }
@@ -622,7 +852,7 @@ impl Chain {
         let n = self.n_seg;
         let mut acc = vec![0.0; n];
         for j in 1..=self.n_free() {
-            acc[j - 1] = dy[2 * j];
+            acc[j - 1] = dy[self.h0() + 2 * j - 1];
         }
         if let (EndCondition::Prescribed(m), None) = (self.end, &self.tendon) {
             acc[n - 1] = m.eval(t).2;
@@ -644,11 +874,13 @@ struct EndState {
     force: f64,
     /// Tendon force and stiffness (zero without a tendon).
     tendon: TendonForce,
+    /// History-element forces (zero without it).
+    hist: HistoryForce,
 }
 
 impl StiffSystem for Chain {
     fn n_head(&self) -> usize {
-        1
+        self.h0()
     }
     fn n_body(&self) -> usize {
         2 * self.n_free()
@@ -666,9 +898,17 @@ impl StiffSystem for Chain {
             dy[0] = self.act.rate(self.u, y[0]);
             let n = self.n_seg;
             let nf = self.n_free();
+            let h0 = self.h0();
+            if self.history {
+                dy[1] = if self.hist.active {
+                    -fs[n - 1].force * v[n]
+                } else {
+                    0.0
+                };
+            }
             for j in 1..=nf {
-                dy[2 * j - 1] = v[j];
-                dy[2 * j] = if j < n {
+                dy[h0 + 2 * j - 2] = v[j];
+                dy[h0 + 2 * j - 1] = if j < n {
                     (fs[j].force - fs[j - 1].force) / self.node_mass[j - 1]
                 } else {
                     end.acc_n
@@ -682,6 +922,11 @@ impl StiffSystem for Chain {
                     p_ce -= fs[j - 1].f_ce * w;
                     p_d += fs[j - 1].f_damp * w;
                 }
+                let w_n = v[n] - v[n - 1];
+                let (p_fe, p_fd) = (-end.hist.fe * w_n, -end.hist.fd * w_n);
+                p_ce += p_fe + p_fd;
+                g[quad::FE_WORK] = p_fe;
+                g[quad::FD_WORK] = p_fd;
                 g[quad::W_CE] = p_ce;
                 g[quad::W_END] = -end.force * end.vel;
                 g[quad::DISSIPATED] = p_d;
@@ -693,6 +938,13 @@ impl StiffSystem for Chain {
         jac.clear();
         jac.head_diag[0] = self.act.rate_da(self.u);
         let nf = self.n_free();
+        if self.history && self.hist.active {
+            // W_c' = -F v: keep only the diagonal d/dW_c (head rows, see banded.rs).
+            let (x, v) = self.node_kinematics(t, y);
+            let n = self.n_seg;
+            let hf = self.history_force(y[0], y[1], x[n]);
+            jac.head_diag[1] = -hf.df_dwc * v[n];
+        }
         if nf == 0 {
             return;
         }
@@ -738,8 +990,11 @@ impl StiffSystem for Chain {
                 jac.body.set(rv, rx, dxx / m);
                 jac.body.set(rv, rv, dvv / m);
                 jac.head_cols[rv] = da / m;
+                if self.history && j == n {
+                    jac.head_cols[nb + rv] = -end.hist.df_dwc / m;
+                }
             }
-            debug_assert_eq!(jac.head_cols.len(), nb);
+            debug_assert_eq!(jac.head_cols.len(), self.h0() * nb);
         })
     }
 
@@ -748,9 +1003,13 @@ impl StiffSystem for Chain {
         let vs = l0 * self.params.max_strain_rate;
         s[0] = 1.0;
         let n = self.n_state();
+        let h0 = self.h0();
+        if self.history {
+            s[1] = self.derived.f0 * l0;
+        }
         for j in 1..=self.n_free() {
-            s[2 * j - 1] = l0;
-            s[2 * j] = vs;
+            s[h0 + 2 * j - 2] = l0;
+            s[h0 + 2 * j - 1] = vs;
         }
         for v in s[n..].iter_mut() {
             *v = self.derived.f0 * l0;

@@ -6,6 +6,11 @@ use crate::excitation::SquareWave;
 use crate::integrate::{Radau5, Stats, Tolerances};
 use crate::Result;
 
+/// Longest integration chunk between checks for history events (s).
+pub const HISTORY_CHUNK: f64 = 2e-3;
+/// Width to which history events are located (s).
+pub const HISTORY_EVENT_TOL: f64 = 1e-9;
+
 /// Model + integrator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulation {
@@ -67,8 +72,50 @@ impl Simulation {
     }
 
     /// Advance to `t_end` with the current inputs.
+    ///
+    /// With the history-dependent element, the interval is covered in chunks of at most
+    /// [`HISTORY_CHUNK`]; a chunk whose end shows an event (threshold crossing of `a`,
+    /// `l < l_e`, see [`crate::chain::HistoryEvent`]) is bisected from a saved copy of the
+    /// integrator down to [`HISTORY_EVENT_TOL`], the event is applied at its end and the
+    /// integrator restarts there.
     pub fn advance_to(&mut self, t_end: f64) -> Result<()> {
-        self.integ.advance_to(&self.chain, t_end)
+        if !self.chain.has_history() {
+            return self.integ.advance_to(&self.chain, t_end);
+        }
+        while self.t() < t_end {
+            let t0 = self.t();
+            let t1 = (t0 + HISTORY_CHUNK).min(t_end);
+            let start = self.integ.clone();
+            let g0 = self.chain.history_event_values(t0, start.y());
+            self.integ.advance_to(&self.chain, t1)?;
+            let g1 = self.chain.history_event_values(t1, self.integ.y());
+            let Some(mut ev) = self.chain.history_event(g0, g1) else {
+                self.chain.note_activation(self.integ.y()[0]);
+                continue;
+            };
+            // Bisect: `lo` has no event since t0, `hi` (= self.integ) has one.
+            let mut lo = start;
+            while self.integ.t() - lo.t() > HISTORY_EVENT_TOL {
+                let mid = 0.5 * (lo.t() + self.integ.t());
+                let mut trial = lo.clone();
+                trial.advance_to(&self.chain, mid)?;
+                let gm = self.chain.history_event_values(mid, trial.y());
+                match self.chain.history_event(g0, gm) {
+                    Some(e) => {
+                        ev = e;
+                        self.integ = trial;
+                    }
+                    None => lo = trial,
+                }
+            }
+            let t = self.integ.t();
+            let mut y = self.integ.y().to_vec();
+            let q = self.integ.q().to_vec();
+            self.chain.note_activation(y[0]);
+            self.chain.apply_history_event(ev, t, &mut y);
+            self.integ.set_state(t, &y, &q);
+        }
+        Ok(())
     }
 
     /// Advance to `t_end` under a square-wave excitation, stopping at every switch.
