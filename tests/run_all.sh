@@ -16,6 +16,9 @@ cargo clippy --workspace --all-targets -- -D warnings
 step "package the FMUs (release build) into dist/"
 cargo xtask dist
 
+step "cargo build (workspace: the FMU-level tests load the debug cdylibs)"
+cargo build --workspace
+
 step "cargo test (workspace)"
 cargo test --workspace
 
