@@ -638,16 +638,7 @@ impl Chain {
                 - f0 * self.curves.passive_force_length.value(l / l0)
         };
         // r decreases in l; bracket between 0 and x0 (r(x0) <= 0, r(0) = k x0 > 0).
-        let (mut lo, mut hi) = (0.0, load.rest_length);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if r(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        bisect_decreasing(r, 0.0, load.rest_length)
     }
 
     /// Muscle length at which the passive muscle balances the tendon at MTU length `l_mtu`.
@@ -659,16 +650,7 @@ impl Chain {
                 - f0 * self.curves.passive_force_length.value(l / l0)
         };
         // r decreases in l: r(0) = F_T(l_mtu) >= 0, r(l_mtu) = -F0 F_P <= 0.
-        let (mut lo, mut hi) = (0.0, l_mtu.max(0.0));
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if r(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        bisect_decreasing(r, 0.0, l_mtu.max(0.0))
     }
 
     /// Positions and velocities of nodes `0..=N` (node 0 fixed) and the prescribed end's
@@ -1015,4 +997,17 @@ impl StiffSystem for Chain {
             *v = self.derived.f0 * l0;
         }
     }
+}
+
+/// Root of a decreasing function `r` on `[lo, hi]` by bisection (to the last bit: 200 halvings).
+fn bisect_decreasing(r: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if r(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
