@@ -23,7 +23,7 @@ pub struct CycleOptions {
     /// Steady when `|W_k - W_{k-1}| <= rtol max(|W_k|, 1e-3 F0 l0)` ...
     pub steady_rtol: f64,
     /// ... and the state is periodic: `max_i |y_i(t_k) - y_i(t_{k-1})| / scale_i <= periodic_tol`
-    /// (positions scaled by `l0 / N`, velocities by `l0 edot0 / N`, activation by 1). This
+    /// (scales from [`crate::chain::Chain::periodicity_scales`]). This
     /// catches point masses that keep ringing while the work per cycle looks settled.
     pub periodic_tol: f64,
     /// Samples recorded over the last cycle (0: none).
@@ -99,18 +99,7 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
     let period = exc.period();
     let d = *sim.chain().derived();
     let w_floor = 1e-3 * d.f0 * d.l0;
-    let n_seg = sim.chain().n_segments() as f64;
-    let edot0 = sim.chain().params().max_strain_rate;
-    // Head: activation (1) and, with the history element, W_c (F0 l0); then (x, v) pairs.
-    let h0 = if sim.chain().has_history() { 2 } else { 1 };
-    let y_scale: Vec<f64> = (0..sim.y().len())
-        .map(|i| match i {
-            0 => 1.0,
-            i if i < h0 => d.f0 * d.l0,
-            i if (i - h0) % 2 == 0 => d.l0 / n_seg,
-            _ => d.l0 * edot0 / n_seg,
-        })
-        .collect();
+    let y_scale = sim.chain().periodicity_scales();
     let mut history = Vec::new();
     let mut periodicity = Vec::new();
     let mut steady = false;

@@ -653,6 +653,21 @@ impl Chain {
         bisect_decreasing(r, 0.0, l_mtu.max(0.0))
     }
 
+    /// Scale of each state component for the steady-state periodicity test
+    /// ([`crate::analysis::CycleOptions::periodic_tol`]): activation 1, `W_c` `F0 l0`,
+    /// positions `l0 / N` and velocities `l0 edot0 / N` (one segment's length and speed).
+    pub fn periodicity_scales(&self) -> Vec<f64> {
+        let n = self.n_state();
+        let mut s = vec![0.0; n + self.n_quad()];
+        self.scales(&mut s);
+        s.truncate(n);
+        let per_segment = self.n_seg as f64;
+        for v in s[self.h0()..].iter_mut() {
+            *v /= per_segment;
+        }
+        s
+    }
+
     /// Positions and velocities of nodes `0..=N` (node 0 fixed) and the prescribed end's
     /// `(X, X', X'')` if prescribed (the MTU end with a tendon, node N without).
     #[inline]
@@ -706,8 +721,8 @@ impl Chain {
         }
         let f_n = fs[n - 1].force;
         let m_n = self.node_mass[n - 1];
-        let end = match (self.end, prescribed) {
-            (EndCondition::Load(load), _) => {
+        match self.end {
+            EndCondition::Load(load) => {
                 let m = load.mass + m_n;
                 let acc =
                     (load.stiffness * (load.rest_length - x[n]) - load.damping * v[n] - f_n) / m;
@@ -718,35 +733,37 @@ impl Chain {
                     acc,
                     force: f_n + m_n * acc,
                     tendon: TendonForce::default(),
-                    hist: HistoryForce::default(),
+                    hist,
                 }
             }
-            (_, Some((xe, ve, ae))) => match &self.tendon {
-                Some(td) => {
-                    let tf = td.eval(&self.curves, xe - x[n]);
-                    EndState {
-                        acc_n: (tf.force - f_n) / m_n,
+            // `nodes` evaluated the prescribed motion (always `Some` for this end).
+            EndCondition::Prescribed(_) => {
+                let (xe, ve, ae) = prescribed.unwrap_or_default();
+                match &self.tendon {
+                    Some(td) => {
+                        let tf = td.eval(&self.curves, xe - x[n]);
+                        EndState {
+                            acc_n: (tf.force - f_n) / m_n,
+                            pos: xe,
+                            vel: ve,
+                            acc: ae,
+                            force: tf.force,
+                            tendon: tf,
+                            hist,
+                        }
+                    }
+                    None => EndState {
+                        acc_n: ae,
                         pos: xe,
                         vel: ve,
                         acc: ae,
-                        force: tf.force,
-                        tendon: tf,
-                        hist: HistoryForce::default(),
-                    }
+                        force: f_n + m_n * ae,
+                        tendon: TendonForce::default(),
+                        hist,
+                    },
                 }
-                None => EndState {
-                    acc_n: ae,
-                    pos: xe,
-                    vel: ve,
-                    acc: ae,
-                    force: f_n + m_n * ae,
-                    tendon: TendonForce::default(),
-                    hist: HistoryForce::default(),
-                },
-            },
-            (_, None) => unreachable!("a prescribed end always has a motion"),
-        };
-        EndState { hist, ..end }
+            }
+        }
     }
 
     fn with_scratch<R>(

@@ -230,11 +230,10 @@ pub struct Radau5 {
     m_real: NewtonMatrix<f64>,
     m_cplx: NewtonMatrix<Complex64>,
     scale: Vec<f64>,
-    /// Newton bookkeeping carried between steps (RADAU5's FACCON, CALJAC).
+    /// Newton bookkeeping carried between steps (RADAU5's FACCON; `need_jac`: no Jacobian at
+    /// the current `(t, y)` yet).
     faccon: f64,
     need_jac: bool,
-    jac_fresh: bool,
-    h_fact: f64,
     work: Work,
 }
 
@@ -313,8 +312,6 @@ impl Radau5 {
             work: Work::default(),
             faccon: 1.0,
             need_jac: true,
-            jac_fresh: false,
-            h_fact: 0.0,
             y: y0,
             q: q0,
         }
@@ -358,7 +355,6 @@ impl Radau5 {
         self.h_acc = 0.0;
         self.err_acc = 0.0;
         self.need_jac = true;
-        self.h_fact = 0.0;
         self.faccon = 1.0;
     }
 
@@ -390,8 +386,7 @@ impl Radau5 {
             self.stats.rhs_evals += 1;
             self.fresh = false;
         }
-        let uround = 1e-16;
-        let fnewt = (10.0 * uround / self.tol.rtol).max(self.tol.rtol.sqrt().min(0.03));
+        let fnewt = (10.0 * UROUND / self.tol.rtol).max(self.tol.rtol.sqrt().min(0.03));
         let mut work = std::mem::take(&mut self.work);
         work.resize(n, nq);
         let result = self.steps(sys, t_end, fnewt, &mut work);
@@ -409,7 +404,6 @@ impl Radau5 {
         let n = self.y.len();
         let nq = self.q.len();
         let k = consts();
-        let uround = 1e-16;
         let Work {
             z,
             w,
@@ -446,27 +440,21 @@ impl Radau5 {
                 });
             }
 
-            // Jacobian (reused while Newton contracts fast) and the two factorisations
-            // (reused while h is unchanged), as in RADAU5.
+            // The Jacobian at (t_n, y_n), computed once per accepted step (a rejected or
+            // halved attempt from the same y_n reuses it), and both factorisations, which
+            // depend on h and so are redone for every attempt.
             if self.need_jac {
                 sys.jacobian(self.t, &self.y, &mut self.jac);
                 self.stats.jac_evals += 1;
                 self.need_jac = false;
-                self.jac_fresh = true;
-                self.h_fact = 0.0;
             }
             let fac1 = k.gamma / h;
             let fac2 = Complex64::new(k.alpha / h, k.beta / h);
-            if h != self.h_fact {
-                self.stats.factorizations += 1;
-                if !self.m_real.factor(fac1, &self.jac) || !self.m_cplx.factor(fac2, &self.jac) {
-                    self.stats.newton_failures += 1;
-                    self.h = 0.5 * h;
-                    self.h_fact = 0.0;
-                    self.need_jac = !self.jac_fresh;
-                    continue;
-                }
-                self.h_fact = h;
+            self.stats.factorizations += 1;
+            if !self.m_real.factor(fac1, &self.jac) || !self.m_cplx.factor(fac2, &self.jac) {
+                self.stats.newton_failures += 1;
+                self.h = 0.5 * h;
+                continue;
             }
 
             // Starting values: extrapolate the last collocation polynomial, or zero.
@@ -497,7 +485,7 @@ impl Radau5 {
             let mut converged = false;
             let mut dyno_old = 0.0;
             let mut dyno_last = 0.0;
-            let mut faccon = self.faccon.max(uround).powf(0.8);
+            let mut faccon = self.faccon.max(UROUND).powf(0.8);
             for it in 0..7 {
                 for i in 0..3 {
                     for j in 0..n {
@@ -536,7 +524,7 @@ impl Radau5 {
                     }
                     faccon = theta / (1.0 - theta);
                 }
-                dyno_old = dyno.max(uround);
+                dyno_old = dyno.max(UROUND);
                 for j in 0..n {
                     w[0][j] += r1[j];
                     w[1][j] += rc[j].re;
@@ -555,7 +543,6 @@ impl Radau5 {
             self.faccon = faccon;
             if !converged {
                 self.stats.newton_failures += 1;
-                self.need_jac = !self.jac_fresh;
                 self.faccon = 1.0;
                 self.have_last = false;
                 last_rejected = true;
@@ -624,10 +611,10 @@ impl Radau5 {
                 err = 1e6;
             }
 
-            // Step size proposal (Hairer's safety factor depending on Newton effort).
+            // Step size proposal: h_new = h / quot, quot = err^(1/4) / safety, bounded to a
+            // change by 1/5 .. 8 per step; Gustafsson's predictive controller after an accept.
             let safe = 0.9;
-            let fac = safe;
-            let mut quot = (err.powf(0.25) / fac).clamp(1.0 / 8.0, 5.0);
+            let mut quot = (err.powf(0.25) / safe).clamp(1.0 / 8.0, 5.0);
             let mut hnew = h / quot;
             if err < 1.0 {
                 // Accept.
@@ -660,7 +647,6 @@ impl Radau5 {
                 last_rejected = false;
                 // A fresh Jacobian every step: measured cheaper here than RADAU5's reuse
                 // heuristic, which costs more Newton iterations than it saves.
-                self.jac_fresh = false;
                 self.need_jac = true;
                 self.h = hnew.min(self.tol.h_max);
                 if self.y.iter().any(|v| !v.is_finite()) {
@@ -689,6 +675,9 @@ impl Radau5 {
         Ok(())
     }
 }
+
+/// Unit roundoff used in the Newton tolerances.
+const UROUND: f64 = 1e-16;
 
 /// Lagrange basis values at `tau` for the nodes `(0, c1, c2, c3)`.
 fn lagrange4(c: [f64; 3], tau: f64) -> [f64; 4] {
