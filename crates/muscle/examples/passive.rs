@@ -14,20 +14,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     p.scale = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(1.0);
     let strain: f64 = args.get(3).map(|s| s.parse()).transpose()?.unwrap_or(0.1);
     let l0 = p.derived().l0;
-    let motion = Motion::Sinusoid {
-        mean: l0,
-        amplitude: strain * l0,
-        frequency: 2.0,
-        t_short: 0.0,
-    };
+    let motion = Motion::sinusoid(l0, strain * l0, 2.0);
     let chain = Chain::new(p, EndCondition::Prescribed(motion), None)?;
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    let exc = SquareWave {
-        frequency: 2.0,
-        duty: 0.4,
-        amplitude: 0.0,
-        phase: -0.05,
-    };
+    let exc = SquareWave::chapter4(0.0);
     let r = run_cycles(
         &mut sim,
         &exc,

@@ -45,6 +45,19 @@ impl Default for CycleOptions {
     }
 }
 
+impl CycleOptions {
+    /// Exactly one cycle, steady or not (for transient checks such as the energy balance of
+    /// a first cycle).
+    pub fn single_cycle() -> Self {
+        CycleOptions {
+            max_cycles: 1,
+            min_cycles: 1,
+            require_steady: false,
+            ..Default::default()
+        }
+    }
+}
+
 /// Summary of one cycle.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CycleSummary {

@@ -96,6 +96,17 @@ pub enum Motion {
 }
 
 impl Motion {
+    /// `mean + amplitude cos(2 pi f t)`: a work-loop sinusoid that starts shortening at
+    /// `t = 0` (mod `1/f`).
+    pub fn sinusoid(mean: f64, amplitude: f64, frequency: f64) -> Self {
+        Motion::Sinusoid {
+            mean,
+            amplitude,
+            frequency,
+            t_short: 0.0,
+        }
+    }
+
     /// Position, velocity and acceleration at `t`.
     #[inline]
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {

@@ -39,6 +39,18 @@ impl SquareWave {
         Ok(())
     }
 
+    /// The in situ work-loop excitation of Chapter 4 (rat plantaris): 2 Hz, duty 0.4,
+    /// onset 5 % of the cycle (25 ms) before the start of shortening (which
+    /// [`crate::chain::Motion::sinusoid`] puts at `t = 0`).
+    pub fn chapter4(amplitude: f64) -> Self {
+        SquareWave {
+            frequency: 2.0,
+            duty: 0.4,
+            amplitude,
+            phase: -0.05,
+        }
+    }
+
     /// Period `1/f` (s).
     pub fn period(&self) -> f64 {
         1.0 / self.frequency

@@ -126,26 +126,11 @@ fn energy_balance_of_the_chain() {
     p.damping = 0.08;
     let d = p.derived();
     p.added_mass = 1.23 * d.mass;
-    let motion = Motion::Sinusoid {
-        mean: d.l0,
-        amplitude: 0.1 * d.l0,
-        frequency: 2.0,
-        t_short: 0.0,
-    };
+    let motion = Motion::sinusoid(d.l0, 0.1 * d.l0, 2.0);
     let chain = Chain::new(p, EndCondition::Prescribed(motion), None).unwrap();
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    let exc = SquareWave {
-        frequency: 2.0,
-        duty: 0.4,
-        amplitude: 1.0,
-        phase: -0.05,
-    };
-    let opts = CycleOptions {
-        max_cycles: 1,
-        min_cycles: 1,
-        require_steady: false,
-        ..Default::default()
-    };
+    let exc = SquareWave::chapter4(1.0);
+    let opts = CycleOptions::single_cycle();
     let run = run_cycles(&mut sim, &exc, &opts).unwrap();
     assert!(run.last.dissipated > 0.0 && run.last.d_kinetic.abs() > 0.0);
     assert_balance(
@@ -178,20 +163,10 @@ fn passive_cycle(damping: f64) -> muscle::Result<CycleRun> {
     let mut p = MuscleParams::preset("rat_plantaris").unwrap();
     p.damping = damping;
     let l0 = p.derived().l0;
-    let motion = Motion::Sinusoid {
-        mean: l0,
-        amplitude: 0.1 * l0,
-        frequency: 2.0,
-        t_short: 0.0,
-    };
+    let motion = Motion::sinusoid(l0, 0.1 * l0, 2.0);
     let chain = Chain::new(p, EndCondition::Prescribed(motion), None).unwrap();
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    let exc = SquareWave {
-        frequency: 2.0,
-        duty: 0.4,
-        amplitude: 0.0,
-        phase: -0.05,
-    };
+    let exc = SquareWave::chapter4(0.0);
     run_cycles(
         &mut sim,
         &exc,
@@ -311,12 +286,7 @@ fn prescribed_work_matches_independent_quadrature() {
     let p = MuscleParams::preset("rat_plantaris").unwrap();
     let d = p.derived();
     let act: Activation = p.activation();
-    let motion = Motion::Sinusoid {
-        mean: d.l0,
-        amplitude: 0.1 * d.l0,
-        frequency: 2.0,
-        t_short: 0.0,
-    };
+    let motion = Motion::sinusoid(d.l0, 0.1 * d.l0, 2.0);
     let mut mp = p.clone();
     mp.n_masses = 0;
     let mut chain = Chain::new(mp, EndCondition::Prescribed(motion), None).unwrap();

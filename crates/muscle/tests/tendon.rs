@@ -37,12 +37,7 @@ fn chapter6_run(p: MuscleParams, samples: usize) -> (Simulation, CycleRun) {
     } else {
         d.l0
     };
-    let motion = Motion::Sinusoid {
-        mean,
-        amplitude: 0.1 * mean,
-        frequency: 1.0,
-        t_short: 0.0,
-    };
+    let motion = Motion::sinusoid(mean, 0.1 * mean, 1.0);
     let chain = Chain::new(p, EndCondition::Prescribed(motion), None).unwrap();
     let y0 = chain.initial_state(0.0, 0.0);
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
@@ -195,26 +190,11 @@ fn energy_balance_with_tendon_first_cycle() {
     p.tendon_stiffness_factor = 2.0;
     let d = p.derived();
     let mean = d.l0 + d.tendon_slack;
-    let motion = Motion::Sinusoid {
-        mean,
-        amplitude: 0.08 * mean,
-        frequency: 2.0,
-        t_short: 0.0,
-    };
+    let motion = Motion::sinusoid(mean, 0.08 * mean, 2.0);
     let chain = Chain::new(p, EndCondition::Prescribed(motion), None).unwrap();
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    let exc = SquareWave {
-        frequency: 2.0,
-        duty: 0.4,
-        amplitude: 1.0,
-        phase: -0.05,
-    };
-    let opts = CycleOptions {
-        max_cycles: 1,
-        min_cycles: 1,
-        require_steady: false,
-        ..Default::default()
-    };
+    let exc = SquareWave::chapter4(1.0);
+    let opts = CycleOptions::single_cycle();
     let run = run_cycles(&mut sim, &exc, &opts).unwrap();
     let l = &run.last;
     let resid = balance_residual(&run);
