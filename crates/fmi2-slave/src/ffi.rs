@@ -38,6 +38,17 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
+/// `?` for entry-point bodies that return a bare [`Status`]: unwraps `Ok`, returns the
+/// (already logged) error status.
+macro_rules! try_status {
+    ($e:expr) => {
+        match $e {
+            Ok(v) => v,
+            Err(status) => return status,
+        }
+    };
+}
+
 /// Runs `body` on the instance if `c` is valid and the phase is in `mask`.
 ///
 /// - NULL or freed `c`: `fmi2Error` (nothing can be logged).
@@ -170,6 +181,35 @@ unsafe fn slice_mut<'a, T>(
     }
     // SAFETY: non-NULL, and the master guarantees `n` elements (module contract).
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// The Real variable `vr` for a derivative call: it must have `causality` (input for
+/// `fmi2SetRealInputDerivatives`, output for `fmi2GetRealOutputDerivatives`) and `order`
+/// must lie in `1..=max`.
+fn derivative_variable<'t>(
+    table: &'t VarTable,
+    func: &str,
+    vr: u32,
+    order: fmi2Integer,
+    max: u32,
+    causality: Causality,
+) -> Result<&'t Variable, String> {
+    let v = lookup(table, func, vr, VarType::Real)?;
+    if v.causality != causality {
+        let what = if causality == Causality::Input {
+            "an input"
+        } else {
+            "an output"
+        };
+        Err(format!("{func}: '{}' (vr {}) is not {what}", v.name, v.vr))
+    } else if order < 1 || i64::from(order) > i64::from(max) {
+        Err(format!(
+            "{func}: order {order} for '{}' is outside 1..={max}",
+            v.name
+        ))
+    } else {
+        Ok(v)
+    }
 }
 
 fn lookup<'t>(
@@ -414,16 +454,13 @@ pub unsafe fn set_debug_logging<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, "fmi2SetDebugLogging", masks::SET_DEBUG_LOGGING, |inst| {
-            let cats = match slice(
+            let cats = try_status!(slice(
                 inst,
                 "fmi2SetDebugLogging",
                 "categories",
                 categories,
                 n_categories,
-            ) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            ));
             let mut names = Vec::with_capacity(cats.len());
             for &p in cats {
                 match opt_str(p) {
@@ -613,14 +650,8 @@ macro_rules! getter {
             const F: &str = $fname;
             unsafe {
                 call::<M>(c, F, masks::GET, |inst| {
-                    let vrs = match slice(inst, F, "vr", vr, nvr) {
-                        Ok(s) => s,
-                        Err(s) => return s,
-                    };
-                    let out = match slice_mut(inst, F, "value", value, nvr) {
-                        Ok(s) => s,
-                        Err(s) => return s,
-                    };
+                    let vrs = try_status!(slice(inst, F, "vr", vr, nvr));
+                    let out = try_status!(slice_mut(inst, F, "value", value, nvr));
                     for (i, &$vr) in vrs.iter().enumerate() {
                         if let Err(msg) = lookup(&inst.table, F, $vr, $vt) {
                             return inst.fail_msg(&msg);
@@ -666,14 +697,8 @@ pub unsafe fn get_string<M: Model>(
     const F: &str = "fmi2GetString";
     unsafe {
         call::<M>(c, F, masks::GET, |inst| {
-            let vrs = match slice(inst, F, "vr", vr, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            let out = match slice_mut(inst, F, "value", value, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let vrs = try_status!(slice(inst, F, "vr", vr, nvr));
+            let out = try_status!(slice_mut(inst, F, "value", value, nvr));
             inst.strings.clear();
             for (i, &r) in vrs.iter().enumerate() {
                 if let Err(msg) = lookup(&inst.table, F, r, VarType::String) {
@@ -745,14 +770,8 @@ macro_rules! setter {
             const F: &str = $fname;
             unsafe {
                 call::<M>(c, F, masks::SET, |inst| {
-                    let vrs = match slice(inst, F, "vr", vr, nvr) {
-                        Ok(s) => s,
-                        Err(s) => return s,
-                    };
-                    let vals = match slice(inst, F, "value", value, nvr) {
-                        Ok(s) => s,
-                        Err(s) => return s,
-                    };
+                    let vrs = try_status!(slice(inst, F, "vr", vr, nvr));
+                    let vals = try_status!(slice(inst, F, "value", value, nvr));
                     let num: fn($ty) -> Option<f64> = $num;
                     for (&r, &x) in vrs.iter().zip(vals) {
                         let check = lookup(&inst.table, F, r, $vt)
@@ -809,14 +828,8 @@ pub unsafe fn set_string<M: Model>(
     const F: &str = "fmi2SetString";
     unsafe {
         call::<M>(c, F, masks::SET, |inst| {
-            let vrs = match slice(inst, F, "vr", vr, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            let vals = match slice(inst, F, "value", value, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let vrs = try_status!(slice(inst, F, "vr", vr, nvr));
+            let vals = try_status!(slice(inst, F, "value", value, nvr));
             let mut owned = Vec::with_capacity(nvr);
             for (&r, &p) in vrs.iter().zip(vals) {
                 if let Err(msg) = lookup(&inst.table, F, r, VarType::String)
@@ -889,10 +902,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
             if (*state).is_null() {
                 *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
             } else {
-                match snapshot_ref::<M>(inst, F, *state) {
-                    Ok(old) => *old = snap,
-                    Err(s) => return s,
-                }
+                *try_status!(snapshot_ref::<M>(inst, F, *state)) = snap
             }
             Status::Ok
         })
@@ -908,10 +918,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
     const F: &str = "fmi2SetFMUstate";
     unsafe {
         call::<M>(c, F, masks::FMU_STATE, |inst| {
-            let snap = match snapshot_ref::<M>(inst, F, state) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let snap = try_status!(snapshot_ref::<M>(inst, F, state));
             inst.model = snap.model.clone();
             inst.phase = snap.phase;
             inst.time = snap.time;
@@ -966,10 +973,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
             if (*state).is_null() {
                 return Status::Ok;
             }
-            let snap = match snapshot_ref::<M>(inst, F, *state) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let snap = try_status!(snapshot_ref::<M>(inst, F, *state));
             snap.magic = 0;
             drop(Box::from_raw(snap as *mut Snapshot<M>));
             *state = std::ptr::null_mut();
@@ -1009,10 +1013,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
             if size.is_null() {
                 return inst.fail(F, "argument size must not be NULL");
             }
-            let snap = match snapshot_ref::<M>(inst, F, state) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let snap = try_status!(snapshot_ref::<M>(inst, F, state));
             *size = serialize_snapshot(&inst.guid, snap).len();
             Status::Ok
         })
@@ -1032,10 +1033,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     const F: &str = "fmi2SerializeFMUstate";
     unsafe {
         call::<M>(c, F, masks::FMU_STATE, |inst| {
-            let snap = match snapshot_ref::<M>(inst, F, state) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let snap = try_status!(snapshot_ref::<M>(inst, F, state));
             let guid = inst.guid.clone();
             let bytes = serialize_snapshot(&guid, snap);
             if size != bytes.len() {
@@ -1047,10 +1045,13 @@ pub unsafe fn serialize_fmu_state<M: Model>(
                     ),
                 );
             }
-            let out = match slice_mut(inst, F, "serializedState", serialized as *mut u8, size) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let out = try_status!(slice_mut(
+                inst,
+                F,
+                "serializedState",
+                serialized as *mut u8,
+                size
+            ));
             out.copy_from_slice(bytes);
             Status::Ok
         })
@@ -1077,10 +1078,13 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             if size == 0 {
                 return inst.fail(F, "the serialized state is empty");
             }
-            let buf = match slice(inst, F, "serializedState", serialized as *const u8, size) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let buf = try_status!(slice(
+                inst,
+                F,
+                "serializedState",
+                serialized as *const u8,
+                size
+            ));
             let (env, payload) = match crate::state::decode(&inst.guid, buf) {
                 Ok(x) => x,
                 Err(e) => return inst.fail(F, &e.to_string()),
@@ -1105,10 +1109,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             if (*state).is_null() {
                 *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
             } else {
-                match snapshot_ref::<M>(inst, F, *state) {
-                    Ok(old) => *old = snap,
-                    Err(s) => return s,
-                }
+                *try_status!(snapshot_ref::<M>(inst, F, *state)) = snap
             }
             Status::Ok
         })
@@ -1159,36 +1160,22 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
             if max == 0 {
                 return inst.fail(F, "not supported (canInterpolateInputs is false)");
             }
-            let vrs = match slice(inst, F, "vr", vr, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            let orders = match slice(inst, F, "order", order, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            let vals = match slice(inst, F, "value", value, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let vrs = try_status!(slice(inst, F, "vr", vr, nvr));
+            let orders = try_status!(slice(inst, F, "order", order, nvr));
+            let vals = try_status!(slice(inst, F, "value", value, nvr));
             for i in 0..nvr {
-                let check = lookup(&inst.table, F, vrs[i], VarType::Real).and_then(|v| {
-                    if v.causality != Causality::Input {
-                        Err(format!("{F}: '{}' (vr {}) is not an input", v.name, v.vr))
-                    } else if orders[i] < 1 || orders[i] as i64 > i64::from(max) {
-                        Err(format!(
-                            "{F}: order {} for '{}' is outside 1..={max}",
-                            orders[i], v.name
-                        ))
-                    } else if !vals[i].is_finite() {
-                        Err(format!(
-                            "{F}: derivative {} for '{}' is not finite",
-                            vals[i], v.name
-                        ))
-                    } else {
-                        Ok(())
-                    }
-                });
+                let check =
+                    derivative_variable(&inst.table, F, vrs[i], orders[i], max, Causality::Input)
+                        .and_then(|v| {
+                            if !vals[i].is_finite() {
+                                Err(format!(
+                                    "{F}: derivative {} for '{}' is not finite",
+                                    vals[i], v.name
+                                ))
+                            } else {
+                                Ok(())
+                            }
+                        });
                 if let Err(msg) = check {
                     return inst.fail_msg(&msg);
                 }
@@ -1227,31 +1214,12 @@ pub unsafe fn get_real_output_derivatives<M: Model>(
             if max == 0 {
                 return inst.fail(F, "not supported (maxOutputDerivativeOrder is 0)");
             }
-            let vrs = match slice(inst, F, "vr", vr, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            let orders = match slice(inst, F, "order", order, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            let out = match slice_mut(inst, F, "value", value, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
+            let vrs = try_status!(slice(inst, F, "vr", vr, nvr));
+            let orders = try_status!(slice(inst, F, "order", order, nvr));
+            let out = try_status!(slice_mut(inst, F, "value", value, nvr));
             for i in 0..nvr {
-                let check = lookup(&inst.table, F, vrs[i], VarType::Real).and_then(|v| {
-                    if v.causality != Causality::Output {
-                        Err(format!("{F}: '{}' (vr {}) is not an output", v.name, v.vr))
-                    } else if orders[i] < 1 || orders[i] as i64 > i64::from(max) {
-                        Err(format!(
-                            "{F}: order {} for '{}' is outside 1..={max}",
-                            orders[i], v.name
-                        ))
-                    } else {
-                        Ok(())
-                    }
-                });
+                let check =
+                    derivative_variable(&inst.table, F, vrs[i], orders[i], max, Causality::Output);
                 if let Err(msg) = check {
                     return inst.fail_msg(&msg);
                 }
