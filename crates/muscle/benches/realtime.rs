@@ -8,7 +8,7 @@ use muscle::analysis::{run_cycles, CycleOptions};
 use muscle::chain::{Chain, EndCondition};
 use muscle::excitation::SquareWave;
 use muscle::integrate::Tolerances;
-use muscle::params::{MuscleParams, OscillatorParams, TABLE_2_3_DUTY};
+use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
 use std::time::Instant;
 
@@ -23,12 +23,7 @@ fn case(
     p.scale = scale;
     let load = OscillatorParams::default().load(&p);
     let chain = Chain::new(p, EndCondition::Load(load), None)?;
-    let exc = SquareWave {
-        frequency: 1.0,
-        duty: TABLE_2_3_DUTY,
-        amplitude: 1.0,
-        phase: 0.0,
-    };
+    let exc = SquareWave::chapter3_control();
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
     let opts = CycleOptions {
         samples: 0,

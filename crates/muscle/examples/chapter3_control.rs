@@ -7,7 +7,7 @@ use muscle::analysis::{run_cycles, CycleOptions, CycleRun};
 use muscle::chain::{Chain, EndCondition};
 use muscle::excitation::SquareWave;
 use muscle::integrate::Tolerances;
-use muscle::params::{MuscleParams, OscillatorParams, TABLE_2_3_DUTY};
+use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
 
 fn run(preset: &str, n_masses: usize, scale: f64) -> muscle::Result<CycleRun> {
@@ -17,12 +17,7 @@ fn run(preset: &str, n_masses: usize, scale: f64) -> muscle::Result<CycleRun> {
     let load = OscillatorParams::default().load(&p);
     let chain = Chain::new(p, EndCondition::Load(load), None)?;
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    let exc = SquareWave {
-        frequency: 1.0,
-        duty: TABLE_2_3_DUTY,
-        amplitude: 1.0,
-        phase: 0.0,
-    };
+    let exc = SquareWave::chapter3_control();
     run_cycles(&mut sim, &exc, &CycleOptions::default())
 }
 

@@ -39,6 +39,17 @@ impl SquareWave {
         Ok(())
     }
 
+    /// The excitation of the Chapter 3 control condition: 1 Hz, u_max = 1, the duty cycle of
+    /// Table 2.3 ([`crate::params::TABLE_2_3_DUTY`]), onset at `t = 0`.
+    pub fn chapter3_control() -> Self {
+        SquareWave {
+            frequency: 1.0,
+            duty: crate::params::TABLE_2_3_DUTY,
+            amplitude: 1.0,
+            phase: 0.0,
+        }
+    }
+
     /// The in situ work-loop excitation of Chapter 4 (rat plantaris): 2 Hz, duty 0.4,
     /// onset 5 % of the cycle (25 ms) before the start of shortening (which
     /// [`crate::chain::Motion::sinusoid`] puts at `t = 0`).

@@ -7,17 +7,8 @@ use muscle::banded::Jacobian;
 use muscle::chain::{enhancement_modulus, Chain, EndCondition, HistoryState, Motion};
 use muscle::excitation::SquareWave;
 use muscle::integrate::{StiffSystem, Tolerances};
-use muscle::params::{MuscleParams, OscillatorParams, TABLE_2_3_DUTY};
+use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
-
-fn control_exc() -> SquareWave {
-    SquareWave {
-        frequency: 1.0,
-        duty: TABLE_2_3_DUTY,
-        amplitude: 1.0,
-        phase: 0.0,
-    }
-}
 
 fn control_run(history: bool) -> (Simulation, CycleRun) {
     let mut p = MuscleParams::preset("fibre_bundle_fast").unwrap();
@@ -25,7 +16,12 @@ fn control_run(history: bool) -> (Simulation, CycleRun) {
     let load = OscillatorParams::default().load(&p);
     let chain = Chain::new(p, EndCondition::Load(load), None).unwrap();
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    let run = run_cycles(&mut sim, &control_exc(), &CycleOptions::default()).unwrap();
+    let run = run_cycles(
+        &mut sim,
+        &SquareWave::chapter3_control(),
+        &CycleOptions::default(),
+    )
+    .unwrap();
     (sim, run)
 }
 
@@ -175,10 +171,13 @@ fn history_state_survives_copies() {
     let load = OscillatorParams::default().load(&p);
     let chain = Chain::new(p, EndCondition::Load(load), None).unwrap();
     let mut a = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    a.advance_with(&control_exc(), 0.3).unwrap();
+    a.advance_with(&SquareWave::chapter3_control(), 0.3)
+        .unwrap();
     assert!(a.chain().history_state().active);
     let mut b = a.clone();
-    a.advance_with(&control_exc(), 1.4).unwrap();
-    b.advance_with(&control_exc(), 1.4).unwrap();
+    a.advance_with(&SquareWave::chapter3_control(), 1.4)
+        .unwrap();
+    b.advance_with(&SquareWave::chapter3_control(), 1.4)
+        .unwrap();
     assert_eq!(a, b);
 }

@@ -8,17 +8,8 @@ use muscle::banded::Jacobian;
 use muscle::chain::{Chain, EndCondition, Motion};
 use muscle::excitation::SquareWave;
 use muscle::integrate::{StiffSystem, Tolerances};
-use muscle::params::{MuscleParams, OscillatorParams, TABLE_2_3_DUTY};
+use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
-
-fn control_exc() -> SquareWave {
-    SquareWave {
-        frequency: 1.0,
-        duty: TABLE_2_3_DUTY,
-        amplitude: 1.0,
-        phase: 0.0,
-    }
-}
 
 /// Root fibre bundle (fast) + the Table 2.3 oscillator, run to steady state.
 fn oscillator_run(n_masses: usize, scale: f64, tol: Tolerances) -> (Simulation, CycleRun) {
@@ -28,7 +19,12 @@ fn oscillator_run(n_masses: usize, scale: f64, tol: Tolerances) -> (Simulation, 
     let load = OscillatorParams::default().load(&p);
     let chain = Chain::new(p, EndCondition::Load(load), None).unwrap();
     let mut sim = Simulation::new(chain, 0.0, 0.0, tol);
-    let run = run_cycles(&mut sim, &control_exc(), &CycleOptions::default()).unwrap();
+    let run = run_cycles(
+        &mut sim,
+        &SquareWave::chapter3_control(),
+        &CycleOptions::default(),
+    )
+    .unwrap();
     (sim, run)
 }
 
@@ -332,7 +328,7 @@ fn simulation_state_copies_are_exact() {
     let load = OscillatorParams::default().load(&p);
     let chain = Chain::new(p, EndCondition::Load(load), None).unwrap();
     let mut a = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
-    let exc = control_exc();
+    let exc = SquareWave::chapter3_control();
     a.advance_with(&exc, 0.3).unwrap();
     let mut b = a.clone();
     a.advance_with(&exc, 1.7).unwrap();
