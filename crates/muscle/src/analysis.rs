@@ -8,8 +8,9 @@
 //!   W = \int_cycle -F_end dl_end,   W* = W / m_m,   P* = W f / m_m
 //! ```
 
-use crate::chain::Observation;
+use crate::chain::{quad, Observation};
 use crate::excitation::SquareWave;
+use crate::metabolics::CostModel;
 use crate::simulation::Simulation;
 use crate::{Error, Result};
 
@@ -87,6 +88,36 @@ pub struct CycleSummary {
     pub length_range: (f64, f64),
     /// Peak instantaneous power delivered to the end (W).
     pub peak_power: f64,
+    /// Metabolic energy and efficiency of the cycle per cost model, in
+    /// [`CostModel::ALL`] order (only when the chain's metabolics are enabled).
+    pub metabolic: Option<[CycleEnergetics; 6]>,
+}
+
+/// Metabolic cost of one cycle under one cost model (thesis eqs. 6.1-6.2, 6.6-6.7).
+///
+/// ```text
+///   E* = \int_cycle Edot dt / m_m,   E_abs* = \int_cycle Edot_abs dt / m_m
+///   eta = W* / E*,                   eta_abs = W* / E_abs*
+/// ```
+///
+/// `W*` is the net work delivered at the end over the cycle divided by the muscle mass
+/// ([`CycleSummary::w_star`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleEnergetics {
+    /// The cost model.
+    pub model: CostModel,
+    /// Metabolic energy of the cycle `E` (J).
+    pub e: f64,
+    /// Metabolic energy with `|Wdot|`, `E_abs` (J).
+    pub e_abs: f64,
+    /// `E* = E / m_m` (J/kg).
+    pub e_star: f64,
+    /// `E_abs* = E_abs / m_m` (J/kg).
+    pub e_abs_star: f64,
+    /// Efficiency `eta = W / E`.
+    pub eta: f64,
+    /// Efficiency `eta_abs = W / E_abs`.
+    pub eta_abs: f64,
 }
 
 /// Result of a steady-state run.
@@ -118,10 +149,12 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
     let mut steady = false;
     let mut cycles = 0;
     let mut last_start = sim.observe();
+    let mut q_start = sim.q().to_vec();
     let mut trace = Vec::new();
     while cycles < opts.max_cycles {
         let start = sim.observe();
         let y_start = sim.y().to_vec();
+        let q0 = sim.q().to_vec();
         let t0 = start.t;
         let final_candidate = cycles + 1 >= opts.min_cycles;
         trace.clear();
@@ -154,6 +187,7 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
         periodicity.push(defect);
         cycles += 1;
         last_start = start;
+        q_start = q0;
         if cycles >= opts.min_cycles && history.len() >= 2 {
             let prev = history[history.len() - 2];
             if (w - prev).abs() <= opts.steady_rtol * w.abs().max(w_floor)
@@ -186,7 +220,7 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
         )));
     }
     let end = sim.observe();
-    let last = summarize(sim, exc, &last_start, &end, &trace);
+    let last = summarize(sim, exc, &last_start, &end, &q_start, &trace);
     Ok(CycleRun {
         cycles,
         steady,
@@ -202,6 +236,7 @@ fn summarize(
     exc: &SquareWave,
     start: &Observation,
     end: &Observation,
+    q_start: &[f64],
     trace: &[Observation],
 ) -> CycleSummary {
     let d = sim.chain().derived();
@@ -220,6 +255,23 @@ fn summarize(
         length_range: (f64::INFINITY, f64::NEG_INFINITY),
         ..Default::default()
     };
+    if sim.chain().metabolics().is_some() {
+        let q = sim.q();
+        s.metabolic = Some(std::array::from_fn(|k| {
+            let (ie, ia) = (quad::metabolic_energy(k), quad::metabolic_energy_abs(k));
+            let e = q[ie] - q_start[ie];
+            let e_abs = q[ia] - q_start[ia];
+            CycleEnergetics {
+                model: CostModel::ALL[k],
+                e,
+                e_abs,
+                e_star: e / d.mass,
+                e_abs_star: e_abs / d.mass,
+                eta: work / e,
+                eta_abs: work / e_abs,
+            }
+        }));
+    }
     for o in trace {
         s.peak_stress = s.peak_stress.max(o.force / d.f0);
         s.peak_shortening_velocity = s.peak_shortening_velocity.max(-o.velocity / (d.l0 * edot0));

@@ -65,6 +65,10 @@ use crate::activation::Activation;
 use crate::banded::Jacobian;
 use crate::curves::MuscleCurves;
 use crate::integrate::StiffSystem;
+use crate::metabolics::{
+    self, CostModel, MetabolicOptions, MuscleProps, MuscleState, OnsetClock, Rates,
+    B04_STIM_THRESHOLD,
+};
 use crate::params::{AddedMassPlacement, Derived, Load, MuscleParams};
 use crate::segment::{HillSegment, SegmentForce};
 use crate::{Error, Result};
@@ -160,8 +164,47 @@ pub mod quad {
     pub const FE_WORK: usize = 3;
     /// Work done by the force-depression element, `\int -F_FD w` (J; part of `W_CE`).
     pub const FD_WORK: usize = 4;
-    /// Number of quadratures.
+    /// Number of mechanical quadratures (always present).
     pub const N: usize = 5;
+    /// Number of metabolic quadratures (present after [`super::Chain::enable_metabolics`]):
+    /// `E` and `E_abs` of each cost model.
+    pub const N_METABOLIC: usize = 12;
+    /// Index of the cumulative metabolic energy `E` (J) of cost model number `k`
+    /// (`CostModel::ALL[k]`).
+    pub const fn metabolic_energy(k: usize) -> usize {
+        N + 2 * k
+    }
+    /// Index of the cumulative metabolic energy `E_abs` (J) of cost model number `k`.
+    pub const fn metabolic_energy_abs(k: usize) -> usize {
+        N + 2 * k + 1
+    }
+}
+
+/// Metabolic bookkeeping of a chain (spec section 8): the constants of one segment and the
+/// two clocks the cost models need.
+///
+/// Each Hill segment `j` is a piece of muscle of optimal length `l0 / N` and mass
+/// `m_m / N` carrying the full `F0`; its state is `(a, u, l_j, w_j, F_j, F_A, F_V, dF_j/dt)`
+/// with `F_j` the **total** segment force (CE + parallel elastic + damper, plus the history
+/// element) and `w_j = v_j - v_{j-1}`. The muscle's rates are the sums over segments. With
+/// this choice `Wdot = sum_j -F_j w_j` integrates over a periodic cycle to the net work
+/// delivered at the muscle's end (the thesis's `W`), and the massless model (one segment)
+/// is the thesis's whole-muscle evaluation. `dF_j/dt` is exact: the chain rule through
+/// `(a, l_j, w_j)` with the accelerations of the right-hand side.
+///
+/// Clocks: `t_stim` (B04) counts from the last time the excitation rose above
+/// [`B04_STIM_THRESHOLD`]; `t_reset` (LW05) from the last time it rose above 0 (for the
+/// square waves of the thesis both are the time since the excitation switched on).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetabolicTracking {
+    /// Options (OpenSim-style clamps; default off = the thesis).
+    pub opts: MetabolicOptions,
+    /// Properties of one segment (`l0 / N`, `F0`, `m_m / N`).
+    pub segment: MuscleProps,
+    /// Clock of B04's `t_stim`.
+    pub stim: OnsetClock,
+    /// Clock of LW05's `t_reset`.
+    pub reset: OnsetClock,
 }
 
 /// The series tendon at its scale (spec section 6).
@@ -291,6 +334,8 @@ pub struct Chain {
     hist: HistoryState,
     /// Current excitation `u`.
     u: f64,
+    /// Metabolic cost models integrated as quadratures (off unless enabled).
+    metab: Option<MetabolicTracking>,
 }
 
 /// Everything observable at one instant.
@@ -423,6 +468,7 @@ impl Chain {
             node_mass,
             end,
             u: 0.0,
+            metab: None,
         })
     }
 
@@ -536,6 +582,217 @@ impl Chain {
                 self.hist.residual = false;
             }
         }
+    }
+
+    /// Turns on the six metabolic cost models: their energies `E`, `E_abs` become
+    /// quadratures ([`quad::metabolic_energy`]) of the integration, and
+    /// [`Chain::metabolic_rates`] reports the rates. Call before building the simulation.
+    pub fn enable_metabolics(&mut self, opts: MetabolicOptions) {
+        let n = self.n_seg as f64;
+        self.metab = Some(MetabolicTracking {
+            opts,
+            segment: MuscleProps {
+                l0: self.derived.l0 / n,
+                f0: self.derived.f0,
+                mass: self.derived.mass / n,
+                edot0: self.params.max_strain_rate,
+                fibre: self.params.fibre_type,
+            },
+            stim: OnsetClock::new(B04_STIM_THRESHOLD),
+            reset: OnsetClock::new(0.0),
+        });
+    }
+
+    /// The metabolic bookkeeping, if enabled.
+    pub fn metabolics(&self) -> Option<&MetabolicTracking> {
+        self.metab.as_ref()
+    }
+
+    /// Tells the onset clocks that the excitation has its current value from time `t` on
+    /// (the simulation driver calls it at every excitation change).
+    pub fn mark_excitation(&mut self, t: f64) {
+        let u = self.u;
+        if let Some(m) = self.metab.as_mut() {
+            m.stim.observe(t, u);
+            m.reset.observe(t, u);
+        }
+    }
+
+    /// Metabolic rates (W, whole muscle) of the six models at `(t, y)`, in
+    /// [`CostModel::ALL`] order; `None` unless enabled.
+    pub fn metabolic_rates(&self, t: f64, y: &[f64]) -> Option<[Rates; 6]> {
+        self.metab.as_ref()?;
+        let mut dy = vec![0.0; y.len()];
+        self.rhs(t, y, &mut dy, None);
+        Some(self.with_scratch(|x, v, fs| {
+            let end = self.forces(t, y, x, v, fs);
+            self.metabolic_sum(t, y, &dy, x, v, fs, &end)
+        }))
+    }
+
+    /// Sum over segments of the six models' rates (needs `dy` for the force rates).
+    #[allow(clippy::too_many_arguments)]
+    fn metabolic_sum(
+        &self,
+        t: f64,
+        y: &[f64],
+        dy: &[f64],
+        x: &[f64],
+        v: &[f64],
+        fs: &[SegmentForce],
+        end: &EndState,
+    ) -> [Rates; 6] {
+        let mut out = [Rates::default(); 6];
+        let Some(m) = self.metab.as_ref() else {
+            return out;
+        };
+        let n = self.n_seg;
+        let h0 = self.h0();
+        let a = y[0];
+        let a_dot = dy[0];
+        let t_stim = m.stim.elapsed(t);
+        let t_reset = m.reset.elapsed(t);
+        let mut acc_prev = 0.0;
+        for j in 1..=n {
+            let acc = if j < n { dy[h0 + 2 * j - 1] } else { end.acc_n };
+            let f = &fs[j - 1];
+            let w = v[j] - v[j - 1];
+            let mut dforce_dt = f.df_da * a_dot + f.df_dl * w + f.df_dv * (acc - acc_prev);
+            if self.history && j == n {
+                dforce_dt += end.hist.df_dwc * dy[1];
+            }
+            acc_prev = acc;
+            let state = MuscleState {
+                a,
+                u: self.u,
+                l: x[j] - x[j - 1],
+                v: w,
+                force: f.force,
+                f_a: f.fa,
+                f_v: f.fv,
+                dforce_dt,
+                t_stim,
+                t_reset,
+            };
+            for (k, model) in CostModel::ALL.iter().enumerate() {
+                let r = metabolics::rates(*model, &m.segment, &state, &m.opts);
+                out[k].heat += r.heat;
+                out[k].wdot += r.wdot;
+                out[k].e += r.e;
+                out[k].e_abs += r.e_abs;
+            }
+        }
+        out
+    }
+
+    /// Appends the chain's discrete state (excitation, prescribed motion, history element,
+    /// metabolic clocks) to a snapshot ([`crate::snapshot`]).
+    pub fn write_state(&self, w: &mut crate::snapshot::Writer<'_>) {
+        w.f64(self.u);
+        match self.end {
+            EndCondition::Load(_) => w.u8(0),
+            EndCondition::Prescribed(Motion::Constant(x)) => {
+                w.u8(1);
+                w.f64(x);
+            }
+            EndCondition::Prescribed(Motion::Sinusoid {
+                mean,
+                amplitude,
+                frequency,
+                t_short,
+            }) => {
+                w.u8(2);
+                for v in [mean, amplitude, frequency, t_short] {
+                    w.f64(v);
+                }
+            }
+            EndCondition::Prescribed(Motion::Polynomial { t0, c }) => {
+                w.u8(3);
+                w.f64(t0);
+                for v in c {
+                    w.f64(v);
+                }
+            }
+        }
+        let h = &self.hist;
+        w.bool(h.active);
+        w.bool(h.enhanced);
+        w.bool(h.residual);
+        w.f64(h.l_e);
+        w.f64(h.a_hold);
+        w.f64(h.u_max);
+        w.bool(self.metab.is_some());
+        if let Some(m) = &self.metab {
+            for c in [&m.stim, &m.reset] {
+                w.bool(c.above);
+                w.bool(c.onset.is_some());
+                w.f64(c.onset.unwrap_or(0.0));
+            }
+        }
+    }
+
+    /// Restores the discrete state written by [`Chain::write_state`] of a chain of the same
+    /// configuration (the kind of end and whether metabolics are on must match).
+    pub fn read_state(&mut self, r: &mut crate::snapshot::Reader<'_>) -> Result<()> {
+        use crate::snapshot::corrupt;
+        let u = r.f64("excitation")?;
+        if !(0.0..=1.0).contains(&u) {
+            return Err(corrupt(format!("excitation {u} outside [0, 1]")));
+        }
+        let tag = r.u8("end motion")?;
+        let motion = match tag {
+            0 => None,
+            1 => Some(Motion::Constant(r.f64("motion")?)),
+            2 => Some(Motion::Sinusoid {
+                mean: r.f64("motion")?,
+                amplitude: r.f64("motion")?,
+                frequency: r.f64("motion")?,
+                t_short: r.f64("motion")?,
+            }),
+            3 => {
+                let t0 = r.f64("motion")?;
+                let mut c = [0.0; 4];
+                for v in c.iter_mut() {
+                    *v = r.f64("motion")?;
+                }
+                Some(Motion::Polynomial { t0, c })
+            }
+            t => return Err(corrupt(format!("unknown end-motion tag {t}"))),
+        };
+        match (&mut self.end, motion) {
+            (EndCondition::Load(_), None) => {}
+            (EndCondition::Prescribed(m), Some(new)) => *m = new,
+            _ => {
+                return Err(corrupt(
+                    "the snapshot's kind of end (load / prescribed) differs from this model's"
+                        .into(),
+                ))
+            }
+        }
+        self.u = u;
+        self.hist = HistoryState {
+            active: r.bool("history")?,
+            enhanced: r.bool("history")?,
+            residual: r.bool("history")?,
+            l_e: r.f64("history")?,
+            a_hold: r.f64("history")?,
+            u_max: r.f64("history")?,
+        };
+        let has_metab = r.bool("metabolics flag")?;
+        if has_metab != self.metab.is_some() {
+            return Err(corrupt(
+                "the snapshot's metabolic bookkeeping (on / off) differs from this model's".into(),
+            ));
+        }
+        if let Some(m) = self.metab.as_mut() {
+            for c in [&mut m.stim, &mut m.reset] {
+                c.above = r.bool("onset clock")?;
+                let has = r.bool("onset clock")?;
+                let t0 = r.f64("onset clock")?;
+                c.onset = has.then_some(t0);
+            }
+        }
+        Ok(())
     }
 
     /// Record the activation at an interval end (keeps `a_max` the running maximum).
@@ -900,6 +1157,11 @@ impl StiffSystem for Chain {
     }
     fn n_quad(&self) -> usize {
         quad::N
+            + if self.metab.is_some() {
+                quad::N_METABOLIC
+            } else {
+                0
+            }
     }
 
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>) {
@@ -940,6 +1202,13 @@ impl StiffSystem for Chain {
                 g[quad::W_CE] = p_ce;
                 g[quad::W_END] = -end.force * end.vel;
                 g[quad::DISSIPATED] = p_d;
+                if self.metab.is_some() {
+                    let r = self.metabolic_sum(t, y, dy, x, v, fs, &end);
+                    for (k, rk) in r.iter().enumerate() {
+                        g[quad::metabolic_energy(k)] = rk.e;
+                        g[quad::metabolic_energy_abs(k)] = rk.e_abs;
+                    }
+                }
             }
         })
     }

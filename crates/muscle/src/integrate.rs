@@ -338,6 +338,105 @@ impl Radau5 {
         self.h
     }
 
+    /// Appends the dynamic state (time, state, quadratures, step-size controller, Newton
+    /// predictor, counters) to a snapshot. The Jacobian and the factorisations are not
+    /// written: they are recomputed from `(t, y)` (a deterministic function of it), so a
+    /// restored integrator continues bit-identically.
+    pub fn write_state(&self, w: &mut crate::snapshot::Writer<'_>) {
+        for v in [
+            self.tol.rtol,
+            self.tol.atol,
+            self.tol.h_max,
+            self.tol.h_init,
+        ] {
+            w.f64(v);
+        }
+        w.f64(self.t);
+        w.f64(self.h);
+        w.f64s(&self.y);
+        w.f64s(&self.q);
+        w.f64s(&self.f0);
+        w.f64s(&self.g0);
+        w.bool(self.fresh);
+        for z in &self.z_last {
+            w.f64s(z);
+        }
+        w.f64(self.h_last);
+        w.bool(self.have_last);
+        w.f64(self.h_acc);
+        w.f64(self.err_acc);
+        w.f64(self.faccon);
+        let s = &self.stats;
+        for c in [
+            s.accepted,
+            s.rejected,
+            s.rhs_evals,
+            s.jac_evals,
+            s.newton_failures,
+            s.factorizations,
+            s.newton_iters,
+        ] {
+            w.u64(c);
+        }
+    }
+
+    /// Restores a state written by [`Radau5::write_state`] of an integrator of the same
+    /// dimensions. On error `self` may be partly overwritten: restore into a scratch copy.
+    pub fn read_state(&mut self, r: &mut crate::snapshot::Reader<'_>) -> crate::Result<()> {
+        self.tol = Tolerances {
+            rtol: r.f64("rtol")?,
+            atol: r.f64("atol")?,
+            h_max: r.f64("h_max")?,
+            h_init: r.f64("h_init")?,
+        };
+        self.t = r.f64("t")?;
+        self.h = r.f64("h")?;
+        r.f64s_into(&mut self.y, "state vector")?;
+        r.f64s_into(&mut self.q, "quadratures")?;
+        r.f64s_into(&mut self.f0, "f(t, y)")?;
+        r.f64s_into(&mut self.g0, "g(t, y)")?;
+        self.fresh = r.bool("fresh")?;
+        for z in self.z_last.iter_mut() {
+            r.f64s_into(z, "stage increments")?;
+        }
+        self.h_last = r.f64("h_last")?;
+        self.have_last = r.bool("have_last")?;
+        self.h_acc = r.f64("h_acc")?;
+        self.err_acc = r.f64("err_acc")?;
+        self.faccon = r.f64("faccon")?;
+        self.stats = Stats {
+            accepted: r.u64("stats")?,
+            rejected: r.u64("stats")?,
+            rhs_evals: r.u64("stats")?,
+            jac_evals: r.u64("stats")?,
+            newton_failures: r.u64("stats")?,
+            factorizations: r.u64("stats")?,
+            newton_iters: r.u64("stats")?,
+        };
+        self.need_jac = true;
+        let finite = [
+            self.t,
+            self.h,
+            self.h_last,
+            self.h_acc,
+            self.err_acc,
+            self.faccon,
+        ]
+        .iter()
+        .chain(self.y.iter())
+        .chain(self.q.iter())
+        .all(|v| v.is_finite());
+        let positive = [self.h, self.tol.rtol, self.tol.atol]
+            .iter()
+            .all(|&v| v > 0.0);
+        if !finite || !positive {
+            return Err(crate::snapshot::corrupt(
+                "non-finite or non-positive integrator values".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// Overwrite the state (e.g. after an event); implies a restart.
     pub fn set_state(&mut self, t: f64, y: &[f64], q: &[f64]) {
         self.t = t;

@@ -24,5 +24,6 @@ pub mod metabolics;
 pub mod params;
 pub mod segment;
 pub mod simulation;
+pub mod snapshot;
 
 pub use error::{Error, Result};

@@ -1,9 +1,12 @@
 //! A running simulation: the model, its integrator state, and drivers that step through
 //! excitation switches. The whole value is `Clone` (save/restore of the FMU).
 
-use crate::chain::{Chain, Motion, Observation};
+use crate::chain::{quad, Chain, Motion, Observation};
 use crate::excitation::SquareWave;
+use crate::integrate::StiffSystem;
 use crate::integrate::{Radau5, Stats, Tolerances};
+use crate::metabolics::Rates;
+use crate::snapshot;
 use crate::Result;
 
 /// Longest integration chunk between checks for history events (s).
@@ -20,9 +23,10 @@ pub struct Simulation {
 
 impl Simulation {
     /// Start at `t0` with activation `a0` (state from [`Chain::initial_state`]).
-    pub fn new(chain: Chain, t0: f64, a0: f64, tol: Tolerances) -> Self {
+    pub fn new(mut chain: Chain, t0: f64, a0: f64, tol: Tolerances) -> Self {
+        chain.mark_excitation(t0);
         let y0 = chain.initial_state(t0, a0);
-        let q0 = vec![0.0; crate::chain::quad::N];
+        let q0 = vec![0.0; chain.n_quad()];
         let integ = Radau5::new(&chain, t0, y0, q0, tol);
         Simulation { chain, integ }
     }
@@ -53,10 +57,65 @@ impl Simulation {
             .observe(self.integ.t(), self.integ.y(), self.integ.q())
     }
 
+    /// Metabolic rates (W, whole muscle) of the six cost models at the current state, in
+    /// [`crate::metabolics::CostModel::ALL`] order; `None` unless [`Chain::enable_metabolics`] was called.
+    pub fn metabolic_rates(&self) -> Option<[Rates; 6]> {
+        self.chain.metabolic_rates(self.t(), self.y())
+    }
+
+    /// Cumulative metabolic energies `(E, E_abs)` (J) since the start, in
+    /// [`crate::metabolics::CostModel::ALL`] order; `None` unless metabolics are enabled.
+    pub fn metabolic_energies(&self) -> Option<[(f64, f64); 6]> {
+        self.chain.metabolics()?;
+        let q = self.q();
+        Some(std::array::from_fn(|k| {
+            (
+                q[quad::metabolic_energy(k)],
+                q[quad::metabolic_energy_abs(k)],
+            )
+        }))
+    }
+
+    /// Appends the complete dynamic state (time, state vector, quadratures, integrator
+    /// controller, and the chain's discrete state: excitation, motion, history element,
+    /// onset clocks) to `out`, in the versioned format of [`crate::snapshot`].
+    pub fn write_state(&self, out: &mut Vec<u8>) {
+        let mut w = snapshot::Writer::new(out);
+        w.bytes(snapshot::MAGIC);
+        w.u8(snapshot::VERSION);
+        w.u64(self.integ.y().len() as u64);
+        w.u64(self.integ.q().len() as u64);
+        self.integ.write_state(&mut w);
+        self.chain.write_state(&mut w);
+    }
+
+    /// Restores a state written by [`Simulation::write_state`] of a simulation with the same
+    /// configuration. A truncated, foreign or mismatched buffer is an error naming the
+    /// problem, and `self` is left unchanged.
+    pub fn read_state(&mut self, bytes: &[u8]) -> Result<()> {
+        let mut r = snapshot::Reader::new(bytes);
+        r.header()?;
+        let (n, nq) = (r.u64("state length")?, r.u64("quadrature count")?);
+        if n != self.integ.y().len() as u64 || nq != self.integ.q().len() as u64 {
+            return Err(snapshot::corrupt(format!(
+                "snapshot of a model with {n} states and {nq} quadratures, this one has {} and {}",
+                self.integ.y().len(),
+                self.integ.q().len()
+            )));
+        }
+        let mut next = self.clone();
+        next.integ.read_state(&mut r)?;
+        next.chain.read_state(&mut r)?;
+        r.finish()?;
+        *self = next;
+        Ok(())
+    }
+
     /// Set the excitation; a change is a discontinuity, so the integrator restarts.
     pub fn set_excitation(&mut self, u: f64) -> Result<()> {
         if u != self.chain.excitation() {
             self.chain.set_excitation(u)?;
+            self.chain.mark_excitation(self.t());
             self.integ.restart();
         }
         Ok(())
