@@ -157,3 +157,55 @@ fn chapter6_mass_lowers_efficiency_under_all_six_models() {
         );
     }
 }
+
+/// The force rate fed to LW05's thermoelastic heat is the exact `dF/dt`: recovered from the
+/// LW05 rate (shortening branch: `H_thermo = -0.014 l0 dF/dt`), it matches a central
+/// difference of the force along the trajectory, for the massless muscle with a prescribed
+/// end and coupled to the oscillator (where `dF/dt` needs the load's acceleration).
+#[test]
+fn force_rate_in_lw05_is_the_time_derivative_of_the_force() {
+    use muscle::metabolics::{lw05, MuscleState};
+    use muscle::params::OscillatorParams;
+    let (prescribed, exc6) = chapter6_sinusoid(0, 10.0, 0.46);
+    let mut p = MuscleParams::preset("fibre_bundle_fast").unwrap();
+    p.scale = 10.0;
+    let load = OscillatorParams::default().load(&p);
+    let mut chain = Chain::new(p, EndCondition::Load(load), None).unwrap();
+    chain.enable_metabolics(MetabolicOptions::default());
+    let loaded = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
+    let exc3 = SquareWave::chapter3_control();
+    // Times in the first cycle with the muscle active and shortening.
+    for (mut sim, exc, t) in [(prescribed, exc6, 0.2), (loaded, exc3, 0.25)] {
+        let dt = 1e-5;
+        sim.advance_with(&exc, t - dt).unwrap();
+        let f_minus = sim.observe().segment_force;
+        sim.advance_with(&exc, t).unwrap();
+        let o = sim.observe();
+        assert!(o.muscle_velocity < 0.0 && o.activation > 0.5, "{o:?}");
+        let full = sim.metabolic_rates().unwrap()[2];
+        let m = sim.chain().metabolics().unwrap().clone();
+        // The same state without the force rate (one segment: the whole muscle).
+        let state = MuscleState {
+            a: o.activation,
+            u: o.excitation,
+            l: o.muscle_length,
+            v: o.muscle_velocity,
+            force: o.segment_force,
+            f_a: o.fa,
+            f_v: o.fv,
+            dforce_dt: 0.0,
+            t_stim: m.stim.elapsed(t),
+            t_reset: m.reset.elapsed(t),
+        };
+        let without = lw05(&m.segment, &state, &m.opts);
+        let df_dt = (full.heat - without.heat) / (-0.014 * m.segment.l0);
+        sim.advance_with(&exc, t + dt).unwrap();
+        let f_plus = sim.observe().segment_force;
+        let fd = (f_plus - f_minus) / (2.0 * dt);
+        assert!(
+            (df_dt - fd).abs() < 1e-4 * fd.abs(),
+            "dF/dt {df_dt:e} vs central difference {fd:e}"
+        );
+        eprintln!("dF/dt {df_dt:e} N/s vs central difference {fd:e}");
+    }
+}
