@@ -1034,22 +1034,38 @@ impl Chain {
         }
     }
 
+    /// Runs `f` with scratch arrays for node positions, velocities (`N + 1`) and segment
+    /// forces (`N`): on the stack in size tiers (zeroing a 65-entry array of segment forces
+    /// at every right-hand side cost the 16-mass chain a fifth of its instructions), on the
+    /// heap beyond 64 segments.
+    #[inline]
     fn with_scratch<R>(
         &self,
         f: impl FnOnce(&mut [f64], &mut [f64], &mut [SegmentForce]) -> R,
     ) -> R {
-        const STACK: usize = 65;
-        let n = self.n_seg;
-        if n < STACK {
-            let mut x = [0.0; STACK];
-            let mut v = [0.0; STACK];
-            let mut fs = [SegmentForce::default(); STACK];
+        /// One stack tier: arrays of `K` entries.
+        #[inline(always)]
+        fn tier<const K: usize, R>(
+            n: usize,
+            f: impl FnOnce(&mut [f64], &mut [f64], &mut [SegmentForce]) -> R,
+        ) -> R {
+            let mut x = [0.0; K];
+            let mut v = [0.0; K];
+            let mut fs = [SegmentForce::default(); K];
             f(&mut x[..=n], &mut v[..=n], &mut fs[..n])
-        } else {
-            let mut x = vec![0.0; n + 1];
-            let mut v = vec![0.0; n + 1];
-            let mut fs = vec![SegmentForce::default(); n];
-            f(&mut x, &mut v, &mut fs)
+        }
+        let n = self.n_seg;
+        match n {
+            0..=4 => tier::<5, R>(n, f),
+            5..=16 => tier::<17, R>(n, f),
+            17..=32 => tier::<33, R>(n, f),
+            33..=64 => tier::<65, R>(n, f),
+            _ => {
+                let mut x = vec![0.0; n + 1];
+                let mut v = vec![0.0; n + 1];
+                let mut fs = vec![SegmentForce::default(); n];
+                f(&mut x, &mut v, &mut fs)
+            }
         }
     }
 

@@ -65,6 +65,8 @@ struct Segment {
     inv_width: f64,
     /// `t` at `GUESS_TABLE` evenly spaced `x` in `[x_lo, x_hi]`.
     guess: [f64; GUESS_TABLE],
+    /// `dt/du` at the table nodes (`u` = table index): the cubic Hermite guess's slopes.
+    guess_slope: [f64; GUESS_TABLE],
     /// `\int y dx` from the curve's first control point to `x_lo`.
     area_before: f64,
 }
@@ -113,6 +115,7 @@ impl Segment {
             x_hi: p[3][0],
             inv_width: 1.0 / (p[3][0] - p[0][0]),
             guess: [0.0; GUESS_TABLE],
+            guess_slope: [0.0; GUESS_TABLE],
             area_before: 0.0,
         };
         // Tabulate t(x) by bisection (robust; done once per curve).
@@ -128,6 +131,23 @@ impl Segment {
                 }
             }
             *g = 0.5 * (lo + hi);
+        }
+        // Slopes dt/du = (dx/du) / x'(t); where x'(t) vanishes (a vertical tangent of t(x))
+        // the Hermite guess falls back to the secant slope.
+        let du_dx = (seg.x_hi - seg.x_lo) / (GUESS_TABLE - 1) as f64;
+        for i in 0..GUESS_TABLE {
+            let d = dpoly3(&seg.x, seg.guess[i]);
+            let secant = if i + 1 < GUESS_TABLE {
+                seg.guess[i + 1] - seg.guess[i]
+            } else {
+                seg.guess[i] - seg.guess[i - 1]
+            };
+            let m = du_dx / d;
+            seg.guess_slope[i] = if m.is_finite() && m > 0.0 && m < 4.0 * secant.abs().max(1e-3) {
+                m
+            } else {
+                secant
+            };
         }
         seg
     }
@@ -147,9 +167,18 @@ impl Segment {
         } else if u >= (GUESS_TABLE - 1) as f64 {
             1.0
         } else {
+            // Cubic Hermite interpolation of t(u): error ~1e-11, so that one Newton step
+            // (below) usually reaches round-off.
             let i = u as usize;
             let f = u - i as f64;
-            self.guess[i] + f * (self.guess[i + 1] - self.guess[i])
+            let g = f - 1.0;
+            let (t0, t1) = (self.guess[i], self.guess[i + 1]);
+            let (m0, m1) = (self.guess_slope[i], self.guess_slope[i + 1]);
+            let t = (1.0 + 2.0 * f) * g * g * t0
+                + f * g * g * m0
+                + f * f * (3.0 - 2.0 * f) * t1
+                + f * f * g * m1;
+            t.clamp(0.0, 1.0)
         };
         let xtol = 4.0 * f64::EPSILON * (self.x_hi - self.x_lo).abs().max(x.abs());
         let mut t = t;
