@@ -103,6 +103,9 @@ import pytest
 
 import opensim as osim  # PyPI opensim==4.6, pinned in requirements.txt
 
+osim.Logger.removeFileSink()  # no opensim.log in the working directory
+osim.Logger.setLevelString("warn")
+
 ROOT = Path(__file__).resolve().parents[2]
 
 REL = 1e-6
@@ -337,7 +340,6 @@ class Case:
 
 @pytest.fixture(scope="module")
 def rigs() -> dict:
-    osim.Logger.setLevelString("warn")
     return {}
 
 
