@@ -281,3 +281,50 @@ fn summarize(
     }
     s
 }
+
+/// The theoretical maximum of `P*` for a muscle in cyclic contraction (Weis-Fogh &
+/// Alexander 1977; thesis section 3.4: 92 W/kg for the control condition).
+///
+/// The bound assumes full activation at optimal length (`F_A = 1`), shortening at the
+/// constant velocity of maximum power for half of each cycle, and lengthening at zero force
+/// for the other half:
+///
+/// ```text
+///   P*_max = 1/2 * sigma0 * edot0 * max_{v^ in [-1, 0]} ( -v^ F_V(v^) ) / rho
+/// ```
+///
+/// (`sigma0 edot0 / rho` is the power per unit mass of a muscle shortening at `v0` under
+/// `sigma0`). It depends on neither scale nor frequency. Returns `(P*_max, v^_opt)`, the
+/// bound in W/kg and the normalised velocity of maximum power (negative). The maximum is
+/// located by golden-section search, to 1e-12 in `v^`, on the curve as given (`-v F_V(v)`
+/// is unimodal on `[-1, 0]` for any monotone `F_V` with `F_V(-1) = 0`).
+pub fn theoretical_max_power(
+    params: &crate::params::MuscleParams,
+    curves: &crate::curves::MuscleCurves,
+) -> (f64, f64) {
+    let power = |v: f64| -v * curves.force_velocity.value(v);
+    let (mut a, mut b) = (-1.0_f64, 0.0_f64);
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let (mut fc, mut fd) = (power(c), power(d));
+    while b - a > 1e-12 {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = power(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = power(d);
+        }
+    }
+    let v_opt = 0.5 * (a + b);
+    let p =
+        0.5 * params.max_isometric_stress * params.max_strain_rate * power(v_opt) / params.density;
+    (p, v_opt)
+}

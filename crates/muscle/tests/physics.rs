@@ -337,3 +337,39 @@ fn simulation_state_copies_are_exact() {
     assert_eq!(a.q(), b.q());
     assert_eq!(a, b);
 }
+
+/// The Weis-Fogh & Alexander bound of the control condition (thesis section 3.4: 92 W/kg),
+/// and the control condition's P* of 42 W/kg is about half of it ("50 % of the maximum
+/// theoretical average mass-specific power per cycle", thesis section 3.5).
+///
+/// Measured: 95.6 W/kg, i.e. `max(-v^ F_V) = 0.0901` on the Table 2.4 curve; the thesis's
+/// 92 W/kg corresponds to 0.0867 (3.8 % less). The thesis does not give its calculation; the
+/// bound is asserted to 5 % and the difference is reported (docs/model.md §9).
+#[test]
+fn theoretical_maximum_power_of_the_control_condition() {
+    use muscle::analysis::theoretical_max_power;
+    use muscle::curves::MuscleCurves;
+    let p = MuscleParams::preset("fibre_bundle_fast").unwrap();
+    let curves = MuscleCurves::default();
+    let (pmax, v_opt) = theoretical_max_power(&p, &curves);
+    eprintln!("P*_max = {pmax:.2} W/kg at v^ = {v_opt:.4}");
+    assert!(
+        (pmax / 92.0 - 1.0).abs() < 0.05,
+        "P*_max = {pmax} W/kg, thesis 92"
+    );
+    assert!(
+        (pmax - 95.63).abs() < 0.01,
+        "P*_max = {pmax} W/kg (regression)"
+    );
+    assert!(v_opt > -0.6 && v_opt < -0.1, "{v_opt}");
+    // A maximum: nearby velocities give less.
+    let pw = |v: f64| -v * curves.force_velocity.value(v);
+    assert!(pw(v_opt) >= pw(v_opt + 1e-3) && pw(v_opt) >= pw(v_opt - 1e-3));
+    // Slow fibres: half the strain rate, less than half the bound.
+    let slow = MuscleParams::preset("fibre_bundle_slow").unwrap();
+    let (pslow, _) = theoretical_max_power(&slow, &curves);
+    assert!(pslow < 0.5 * pmax + 1e-9 && pslow > 0.0);
+    let (_, root) = oscillator_run(0, 1.0, Tolerances::default());
+    let ratio = root.last.p_star / pmax;
+    assert!((ratio - 0.45).abs() < 0.06, "P* / P*_max = {ratio}");
+}
