@@ -34,7 +34,10 @@ const FMUS: &[FmuSpec] = &[
         name: "oscillator",
         package: "oscillator-fmu",
     },
-    // FmuSpec { name: "mtu", package: "mtu-fmu" },
+    FmuSpec {
+        name: "mtu",
+        package: "mtu-fmu",
+    },
 ];
 
 type Result<T> = std::result::Result<T, String>;
