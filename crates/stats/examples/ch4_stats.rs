@@ -136,6 +136,17 @@ fn csv(report: &Chapter4Report) -> String {
     s
 }
 
+/// Writes `text` to `path`, creating missing parent directories.
+fn write(path: &std::path::Path, text: &str) -> Result<(), String> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
 fn run() -> Result<(), String> {
     let args = parse_args()?;
     let records = load_csv(&args.data).map_err(|e| e.to_string())?;
@@ -147,8 +158,7 @@ fn run() -> Result<(), String> {
     print!("{}", markdown(&report));
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-        std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        write(path, &text)?;
     }
     if let Some(path) = &args.csv {
         std::fs::write(path, csv(&report))
