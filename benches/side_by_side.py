@@ -15,7 +15,8 @@ tolerance 1e-6, the net work of each cycle computed along the way. Timed, best o
 (a) our library: `crates/muscle/examples/workloop_bench.rs` (massless root model, Radau IIA,
     stops at every excitation switch; it reports its own wall time, model set-up excluded);
 (b) our FMU through the Rust master (`musclesim`): hook only, see `run_fmu_rust_master`;
-(c) our FMU through fmpy: runs when `dist/mtu.fmu` exists (see `run_fmu_fmpy`);
+(c) our FMU through fmpy (`FMU2Slave`, a Python master loop at a 5 ms communication step,
+    exact input derivatives; see `run_fmu_fmpy`), when `dist/mtu.fmu` exists;
 (d) OpenSim 4.6 `RigidTendonMuscle` and `Millard2012EquilibriumMuscle` (rigid tendon),
     on a slider coordinate with a prescribed `Sine` function, the excitation from a
     `PrescribedController` with a `PiecewiseConstantFunction`, the work from an integrating
@@ -131,41 +132,74 @@ def run_fmu_rust_master(strain: float, reps: int) -> dict:
     return {"skipped": "TODO: no prescribed-length work-loop scenario for musclesim yet"}
 
 
-def run_fmu_fmpy(strain: float, reps: int, step: float = 1e-3) -> dict:
-    """Our FMU through fmpy's co-simulation driver at communication step `step`, inputs
-    `excitation` (steps at the switch times) and `mtu_length` (the sinusoid), spec section
-    11 names. Not yet run against a real dist/mtu.fmu when this was written."""
+def fmu_motion(strain: float, t: float) -> tuple[float, float, float]:
+    """The prescribed length and its first two time derivatives."""
+    w = 2.0 * math.pi * FREQ
+    c, s_ = math.cos(w * t), math.sin(w * t)
+    return L0 * (1.0 + strain * c), -L0 * strain * w * s_, -L0 * strain * w * w * c
+
+
+def excitation_at(t: float) -> float:
+    """Square wave, right-continuous (the value held over the step that starts at t)."""
+    x = (FREQ * t - ONSET) % 1.0
+    return 1.0 if x < DUTY - 1e-9 or x > 1.0 - 1e-9 else 0.0
+
+
+def run_fmu_fmpy(strain: float, reps: int, step: float = 5e-3) -> dict:
+    """Our FMU (dist/mtu.fmu) through fmpy's FMI 2.0 wrapper (`fmpy.fmi2.FMU2Slave`), with
+    a Python master loop: communication step `step` (a divisor of 25 ms, so every
+    excitation switch is a communication point), `mtu_length` with its exact first and
+    second derivatives (`fmi2SetRealInputDerivatives`), `excitation` held over each step;
+    `n_masses = 0` (the root model) and `metabolics = false`, like (a). Instantiation and
+    initialization are outside the timed region; `work` is read at every cycle end."""
     fmu = ROOT / "dist" / "mtu.fmu"
     if not fmu.exists():
-        return {"skipped": "dist/mtu.fmu does not exist yet"}
+        return {"skipped": "dist/mtu.fmu does not exist (run cargo xtask dist)"}
     try:
-        import numpy as np
-        from fmpy import simulate_fmu
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
     except ImportError as e:
-        return {"skipped": f"fmpy/numpy not importable: {e}"}
+        return {"skipped": f"fmpy not importable: {e}"}
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipdir = extract(str(fmu))
     t_end = CYCLES / FREQ
-    t = np.arange(0.0, t_end + 0.5 * step, step)
-    exc = np.zeros_like(t)
-    for on, value in switch_times(t_end):
-        exc[t >= on - 1e-12] = value
-    length = L0 * (1.0 + strain * np.cos(2.0 * math.pi * FREQ * t))
-    signals = np.array(list(zip(t, exc, length)),
-                       dtype=[("time", np.float64), ("excitation", np.float64),
-                              ("mtu_length", np.float64)])
-    start_values = {"preset": "rat_plantaris", "n_masses": 0}
-    best, res = math.inf, None
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        res = simulate_fmu(str(fmu), start_time=0.0, stop_time=t_end, step_size=step,
-                           output_interval=step, input=signals, start_values=start_values,
-                           output=["work", "force"])
-        best = min(best, time.perf_counter() - t0)
-    work = res["work"]
-    period_idx = int(round(1.0 / FREQ / step))
-    return {"wall_s": best, "communication_step_s": step,
-            "work_first_J": float(work[period_idx] - work[0]),
-            "work_last_J": float(work[-1] - work[-1 - period_idx]),
-            "note": "includes FMU load/instantiate per run (fmpy.simulate_fmu)"}
+    n_steps = int(round(t_end / step))
+    per_cycle = int(round(1.0 / FREQ / step))
+    best, works = math.inf, []
+    try:
+        for _ in range(reps):
+            slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                              modelIdentifier=md.coSimulation.modelIdentifier,
+                              instanceName="bench")
+            slave.instantiate()
+            slave.setupExperiment(startTime=0.0, stopTime=t_end)
+            slave.enterInitializationMode()
+            slave.setInteger([vr["n_masses"]], [0])
+            slave.setBoolean([vr["metabolics"]], [False])
+            x, v, a = fmu_motion(strain, 0.0)
+            slave.setReal([vr["mtu_length"], vr["excitation"]], [x, excitation_at(0.0)])
+            slave.exitInitializationMode()
+            works, w_prev = [], 0.0
+            t0 = time.perf_counter()
+            for k in range(n_steps):
+                t = k * step
+                x, v, a = fmu_motion(strain, t)
+                slave.setReal([vr["mtu_length"], vr["excitation"]], [x, excitation_at(t)])
+                slave.setRealInputDerivatives([vr["mtu_length"]], [1], [v])
+                slave.setRealInputDerivatives([vr["mtu_length"]], [2], [a])
+                slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+                if (k + 1) % per_cycle == 0:
+                    w = slave.getReal([vr["work"]])[0]
+                    works.append(w - w_prev)
+                    w_prev = w
+            best = min(best, time.perf_counter() - t0)
+            slave.terminate()
+            slave.freeInstance()
+    finally:
+        shutil.rmtree(unzipdir, ignore_errors=True)
+    return {"wall_s": best, "communication_step_s": step, "steps": n_steps,
+            "work_first_J": works[0], "work_last_J": works[-1]}
 
 
 # ------------------------------------------------------------------------------------
