@@ -179,7 +179,99 @@ pub fn likelihood_ratio(full: &LmmFit, reduced: &LmmFit) -> Result<LikelihoodRat
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::design::{Design, Factor};
+    use crate::lmm::RandomInterceptModel;
     use approx::assert_relative_eq;
+
+    /// 4 subjects x 3 levels of `f` and 2 of `g`, with subject offsets and fixed noise.
+    fn fit() -> LmmFit {
+        let noise = [
+            0.3, -0.1, 0.2, -0.4, 0.1, 0.0, -0.2, 0.35, -0.05, 0.15, -0.3, 0.25,
+        ];
+        let (mut y, mut s, mut f, mut g) = (vec![], vec![], vec![], vec![]);
+        for subj in 0..4u32 {
+            for lf in 0..3 {
+                for lg in 0..2 {
+                    let k = (subj as usize * 6 + lf * 2 + lg) % noise.len();
+                    y.push(2.0 + 0.5 * lf as f64 - 0.3 * lg as f64 + 0.4 * subj as f64 + noise[k]);
+                    s.push(subj);
+                    f.push(lf);
+                    g.push(lg);
+                }
+            }
+        }
+        let f = Factor::new("f", vec!["a".into(), "b".into(), "c".into()], f).unwrap();
+        let g = Factor::new("g", vec!["x".into(), "y".into()], g).unwrap();
+        let d = Design::treatment(y.len(), &[f, g]).unwrap();
+        RandomInterceptModel::new(&y, d, &s)
+            .unwrap()
+            .fit_ml()
+            .unwrap()
+    }
+
+    #[test]
+    fn one_df_wald_is_the_squared_z() {
+        let fit = fit();
+        let w = wald_test(&fit, "g").unwrap();
+        let j = fit.coefficient_index("gy").unwrap();
+        let z = fit.beta[j] / fit.cov_beta[(j, j)].sqrt();
+        assert_eq!(w.df, 1);
+        assert_relative_eq!(w.statistic, z * z, max_relative = 1e-12);
+        let pw = pairwise(&fit, "g").unwrap();
+        assert_eq!(pw.len(), 1);
+        assert_relative_eq!(pw[0].test.z, z, max_relative = 1e-12);
+        assert_relative_eq!(pw[0].p_holm, w.p_value, max_relative = 1e-10);
+    }
+
+    #[test]
+    fn pairwise_contrasts_and_their_holm_family() {
+        let fit = fit();
+        let pw = pairwise(&fit, "f").unwrap();
+        let names: Vec<(&str, &str)> = pw
+            .iter()
+            .map(|c| (c.level_a.as_str(), c.level_b.as_str()))
+            .collect();
+        assert_eq!(names, [("a", "b"), ("a", "c"), ("b", "c")]);
+        let (b, c) = (
+            fit.coefficient_index("fb").unwrap(),
+            fit.coefficient_index("fc").unwrap(),
+        );
+        // c - b: difference of the two dummies, variance V_cc + V_bb - 2 V_bc.
+        let est = fit.beta[c] - fit.beta[b];
+        let var = fit.cov_beta[(c, c)] + fit.cov_beta[(b, b)] - 2.0 * fit.cov_beta[(b, c)];
+        assert_relative_eq!(pw[2].test.estimate, est, max_relative = 1e-12);
+        assert_relative_eq!(pw[2].test.std_error, var.sqrt(), max_relative = 1e-12);
+        let raw: Vec<f64> = pw.iter().map(|c| c.test.p_value).collect();
+        let adj = holm(&raw).unwrap();
+        for (c, a) in pw.iter().zip(adj) {
+            assert_eq!(c.p_holm, a);
+            assert!(c.p_holm >= c.test.p_value);
+        }
+        // The 2-df Wald statistic is invariant to the reference level: it equals the quadratic
+        // form of the two contrasts against level b.
+        let w = wald_test(&fit, "f").unwrap();
+        let d = nalgebra::DVector::from_vec(vec![-fit.beta[b], fit.beta[c] - fit.beta[b]]);
+        let t = nalgebra::DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, -1.0, 1.0]);
+        let vb = nalgebra::DMatrix::from_fn(2, 2, |i, k| fit.cov_beta[([b, c][i], [b, c][k])]);
+        let v = &t * vb * t.transpose();
+        let stat = d.dot(&v.cholesky().unwrap().solve(&d));
+        assert_relative_eq!(w.statistic, stat, max_relative = 1e-10);
+        assert!(wald_test(&fit, "h").is_err());
+        assert!(contrast_test(&fit, &nalgebra::DVector::zeros(2)).is_err());
+    }
+
+    #[test]
+    fn likelihood_ratio_needs_nested_fits() {
+        let full = fit();
+        let mut reduced = full.clone();
+        reduced.loglik -= 2.5;
+        reduced.beta = reduced.beta.rows(0, 3).into_owned();
+        let lr = likelihood_ratio(&full, &reduced).unwrap();
+        assert_eq!(lr.df, 1);
+        assert_relative_eq!(lr.statistic, 5.0, max_relative = 1e-12);
+        assert_relative_eq!(lr.p_value, chi2_sf(5.0, 1.0).unwrap(), max_relative = 1e-14);
+        assert!(likelihood_ratio(&reduced, &full).is_err());
+    }
 
     #[test]
     fn holm_known_example() {
