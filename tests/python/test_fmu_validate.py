@@ -17,7 +17,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 DIST = ROOT / "dist"
-FMUS = ["oscillator"]
+FMUS = ["oscillator", "mtu"]
 
 
 def fmu_path(name: str) -> Path:
@@ -167,3 +167,35 @@ def test_fmpy_state_get_set_and_serialize():
         s.terminate()
         s.freeInstance()
     shutil.rmtree(unzipdir, ignore_errors=True)
+
+
+def test_fmpy_simulates_the_mtu_isometric_contraction():
+    """fmpy drives dist/mtu.fmu (resources from the archive): a held MTU length with full
+    excitation is an isometric contraction, no work is done, F approaches F0 (a + F_P)."""
+    from fmpy import simulate_fmu
+
+    names = ["force", "activation", "work", "max_isometric_force", "metabolic_energy_u10"]
+    res = simulate_fmu(
+        str(fmu_path("mtu")),
+        stop_time=0.3,
+        output_interval=1e-3,
+        start_values={"excitation": 1.0, "damping": 0.08},
+        output=names,
+    )
+    last = res[-1]
+    assert 0.99 < last["activation"] < 1.0
+    assert abs(last["work"]) < 1e-12
+    f0 = last["max_isometric_force"]
+    assert abs(f0 - 4.89) < 1e-9  # Table 4.1
+    assert 1.0 * f0 < last["force"] < 1.05 * f0
+    assert last["metabolic_energy_u10"] > 0.0
+    # another preset from resources/presets, by name
+    res = simulate_fmu(
+        str(fmu_path("mtu")),
+        stop_time=0.05,
+        output_interval=1e-3,
+        start_values={"preset": "fibre_bundle_slow", "mtu_length": 0.02, "n_masses": 4},
+        output=["max_isometric_force", "muscle_length"],
+    )
+    assert abs(res[-1]["max_isometric_force"] - 225e3 * 3.141592653589793 / 4 * (0.02 / 100) ** 2) < 1e-12
+    assert res[-1]["muscle_length"] == 0.02
