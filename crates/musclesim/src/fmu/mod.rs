@@ -1,0 +1,176 @@
+//! Importing FMI 2.0 Co-Simulation FMUs: unpack, parse the model description, load the
+//! binary, and drive instances through the standard call sequence.
+
+pub mod archive;
+pub mod description;
+mod ffi;
+pub mod instance;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+pub use description::{Causality, Initial, ModelDescription, VarType, Variability, Variable};
+pub use instance::{Instance, LogRecord, SavedState, Status, Value};
+
+use crate::error::{Error, Result};
+
+/// A loaded FMU: its unpacked directory, model description and binary. Cheap to share
+/// (`Arc`) between threads; every simulation makes its own [`Instance`]s.
+pub struct Fmu {
+    /// The `.fmu` file it came from.
+    pub path: PathBuf,
+    /// Short name for messages (file name, e.g. `mtu.fmu`).
+    pub name: String,
+    /// Where it was unpacked.
+    pub dir: PathBuf,
+    /// The model description.
+    pub md: ModelDescription,
+    pub(crate) api: ffi::Api,
+}
+
+impl std::fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Fmu")
+            .field("path", &self.path)
+            .field("model", &self.md.model_name)
+            .finish()
+    }
+}
+
+impl Fmu {
+    /// Unpack (cached), parse and load `path`.
+    pub fn load(path: &Path) -> Result<Arc<Fmu>> {
+        let name = path
+            .file_name()
+            .and_then(|s| s.to_str())
+            .unwrap_or("fmu")
+            .to_owned();
+        if !path.is_file() {
+            return Err(Error::MissingFmu(path.to_owned()));
+        }
+        let dir = archive::unpack(path)?;
+        let xml_path = dir.join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path).map_err(|e| Error::io(&xml_path, e))?;
+        let md = ModelDescription::parse(&xml, &name)?;
+        let lib = dir.join("binaries").join(platform_dir()).join(format!(
+            "{}{}",
+            md.model_identifier,
+            std::env::consts::DLL_SUFFIX
+        ));
+        if !lib.is_file() {
+            return Err(Error::Load {
+                fmu: name,
+                lib,
+                msg: format!(
+                    "the archive has no binary for this platform ({})",
+                    platform_dir()
+                ),
+            });
+        }
+        let api = ffi::Api::load(&lib).map_err(|msg| Error::Load {
+            fmu: name.clone(),
+            lib: lib.clone(),
+            msg,
+        })?;
+        // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
+        let version = unsafe {
+            let p = (api.fmi2GetVersion)();
+            if p.is_null() {
+                String::new()
+            } else {
+                std::ffi::CStr::from_ptr(p).to_string_lossy().into_owned()
+            }
+        };
+        if !version.starts_with("2.") {
+            return Err(Error::Load {
+                fmu: name,
+                lib,
+                msg: format!("fmi2GetVersion returned '{version}', expected 2.0"),
+            });
+        }
+        Ok(Arc::new(Fmu {
+            path: path.to_owned(),
+            name,
+            dir,
+            md,
+            api,
+        }))
+    }
+
+    /// `file://` URI of the unpacked `resources/` directory.
+    pub fn resource_uri(&self) -> String {
+        let p = self.dir.join("resources");
+        let mut s = String::from("file://");
+        for b in p.to_string_lossy().bytes() {
+            match b {
+                b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => {
+                    s.push(b as char)
+                }
+                _ => s.push_str(&format!("%{b:02X}")),
+            }
+        }
+        s.push('/');
+        s
+    }
+
+    /// A human-readable summary (the `info` command).
+    pub fn summary(&self) -> String {
+        let md = &self.md;
+        let mut s = String::new();
+        s.push_str(&format!("{} ({})\n", self.name, self.path.display()));
+        s.push_str(&format!("  model:      {}\n", md.model_name));
+        if let Some(d) = &md.description {
+            s.push_str(&format!("  about:      {d}\n"));
+        }
+        s.push_str(&format!("  guid:       {}\n", md.guid));
+        if let Some(t) = &md.generation_tool {
+            s.push_str(&format!("  tool:       {t}\n"));
+        }
+        s.push_str(&format!(
+            "  co-simulation: identifier {}, variable step {}, interpolates inputs {}, output derivatives up to {}, get/set state {}\n",
+            md.model_identifier,
+            md.can_handle_variable_step,
+            md.can_interpolate_inputs,
+            md.max_output_derivative_order,
+            md.can_get_and_set_state
+        ));
+        let (st, sp, h, tol) = md.default_experiment;
+        let f = |v: Option<f64>| v.map_or("-".to_owned(), |v| v.to_string());
+        s.push_str(&format!(
+            "  default experiment: start {}, stop {}, step {}, tolerance {}\n",
+            f(st),
+            f(sp),
+            f(h),
+            f(tol)
+        ));
+        s.push_str(&format!("  variables ({}):\n", md.variables.len()));
+        s.push_str(&format!(
+            "    {:<28} {:>5} {:<8} {:<20} {:<11} {:<12}\n",
+            "name", "vr", "type", "causality", "variability", "start"
+        ));
+        for v in &md.variables {
+            s.push_str(&format!(
+                "    {:<28} {:>5} {:<8} {:<20} {:<11} {:<12}\n",
+                v.name,
+                v.vr,
+                v.ty.to_string(),
+                v.causality.to_string(),
+                v.variability.to_string(),
+                v.start.as_deref().unwrap_or("")
+            ));
+        }
+        s
+    }
+}
+
+/// `binaries/<platform>` for the running platform.
+pub fn platform_dir() -> &'static str {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => "linux64",
+        ("linux", "x86") => "linux32",
+        ("macos", _) => "darwin64",
+        ("windows", "x86_64") => "win64",
+        ("windows", _) => "win32",
+        _ => "linux64",
+    }
+}

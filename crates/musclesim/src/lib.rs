@@ -1,0 +1,21 @@
+//! `musclesim`: an FMI 2.0 Co-Simulation master with a Rhai scenario engine.
+//!
+//! - [`fmu`]: import (unpack, `modelDescription.xml`, binary, call sequence, status handling).
+//! - [`signal`]: built-in sources (square wave, sinusoid, constant, CSV table).
+//! - [`system`]: a system of FMU instances and sources, coupled by Jacobi, Gauss-Seidel or an
+//!   iterative (strongly coupled) scheme.
+//! - [`cycles`]: steady-state cycles, work loops, `W*`, `P*`, `E*`, efficiency.
+//! - [`optimize`]: Brent's bounded 1-D minimiser and differential evolution.
+//! - [`script`]: the sandboxed Rhai API the scenarios are written in.
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod fmu;
+pub mod suggest;
+
+pub use error::{Error, Result};
+pub mod cycles;
+pub mod optimize;
+pub mod script;
+pub mod signal;
+pub mod system;
