@@ -1,0 +1,660 @@
+//! Time integration of `M a + f_int(u, lambda_dot) = f_ext` with prescribed end motion,
+//! Newton-Raphson with the consistent tangent and a backtracking line search, energy
+//! bookkeeping and the per-step record.
+//!
+//! Schemes (all implicit in the displacement):
+//! - [`Scheme::BackwardEuler`]: `v_{n+1} = (u_{n+1} - u_n)/dt`, `a_{n+1} = (v_{n+1} - v_n)/dt`.
+//!   This is what the thesis's lab code does ("the velocity is post-processed from the
+//!   implicit displacement", section 5.6). First order; it dissipates kinetic energy at the
+//!   exact rate `1/2 (v_{n+1} - v_n)^T M (v_{n+1} - v_n)` per step, which we report.
+//! - [`Scheme::Newmark`] with `beta = 1/4, gamma = 1/2` (average acceleration, trapezoidal):
+//!   second order, no numerical dissipation for linear problems; the energy residual it
+//!   leaves is the quadrature error of the internal work (reported as dissipation).
+//! - [`Scheme::QuasiStatic`]: no inertia (for the scale-invariance check).
+
+use crate::analysis::{work, Fourier3};
+use crate::fem::{Model, StepData};
+use crate::mesh::Region;
+use crate::{Error, Result};
+use muscle::activation::Activation;
+use muscle::excitation::SquareWave;
+
+/// Time integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scheme {
+    /// Backward Euler in velocity and acceleration (the lab code's scheme).
+    BackwardEuler,
+    /// Newmark-beta.
+    Newmark {
+        /// `beta` (1/4 = average acceleration).
+        beta: f64,
+        /// `gamma` (1/2 = no numerical damping).
+        gamma: f64,
+    },
+    /// No inertia.
+    QuasiStatic,
+}
+
+impl Scheme {
+    /// Average-acceleration Newmark.
+    pub const AVERAGE_ACCELERATION: Scheme = Scheme::Newmark {
+        beta: 0.25,
+        gamma: 0.5,
+    };
+}
+
+/// The work-loop protocol of Chapter 5 (spec section 10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Protocol {
+    /// Cycle frequency (Hz).
+    pub frequency: f64,
+    /// Strain amplitude `eps_max` of the sinusoidal length change (fraction of rest length).
+    pub strain: f64,
+    /// Excitation square wave (amplitude = `e_max`).
+    pub excitation: SquareWave,
+    /// Activation dynamics.
+    pub activation: Activation,
+    /// Number of cycles to simulate.
+    pub cycles: usize,
+    /// Time steps per cycle.
+    pub steps_per_cycle: usize,
+}
+
+impl Protocol {
+    /// Chapter 5: 2 Hz, `l(t) = L (1 + eps sin(2 pi f t))` (longest at T/4, shortest at 3T/4),
+    /// excitation of duty 0.3 starting 5 % of the cycle before the start of shortening
+    /// (onset at t = 0.1 s), activation `tau_act = 0.045 s, beta = 0.6` (the slow-fibre
+    /// constants that go with `edot0 = 5 1/s`), dt = 0.01 s (the lab's step).
+    pub fn chapter5(strain: f64, e_max: f64) -> Self {
+        Protocol {
+            frequency: 2.0,
+            strain,
+            excitation: SquareWave {
+                frequency: 2.0,
+                duty: 0.3,
+                amplitude: e_max,
+                phase: 0.25 - 0.05,
+            },
+            activation: Activation {
+                tau_act: 0.045,
+                beta: 0.6,
+            },
+            cycles: 2,
+            steps_per_cycle: 50,
+        }
+    }
+
+    /// Prescribed end displacement `m(t)` (m) for rest length `l0`.
+    pub fn motion(&self, l0: f64, t: f64) -> f64 {
+        l0 * self.strain * (2.0 * std::f64::consts::PI * self.frequency * t).sin()
+    }
+}
+
+/// Newton controls.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOptions {
+    /// Residual tolerance relative to the force scale `sigma0 V^(2/3)`.
+    pub rtol: f64,
+    /// Maximum iterations per step.
+    pub max_iter: usize,
+    /// Maximum line-search halvings.
+    pub max_halvings: usize,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        NewtonOptions {
+            rtol: 1e-9,
+            max_iter: 25,
+            max_halvings: 8,
+        }
+    }
+}
+
+/// Cumulative energy account (J) since the start of the dynamic run.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyAccount {
+    /// Work done on the body by the prescribed end (= -work done by the muscle).
+    pub external_work: f64,
+    /// Kinetic energy dissipated by backward Euler (exact per-step formula; 0 otherwise).
+    pub be_kinetic_dissipation: f64,
+}
+
+/// Energies (J, totals over the body) at one instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Energies {
+    /// Aponeurosis: base + collagen fibre + volumetric.
+    pub aponeurosis: f64,
+    /// Muscle base material (isochoric Yeoh).
+    pub muscle_base: f64,
+    /// Muscle active fibre (path integral of the active stress power).
+    pub muscle_active: f64,
+    /// Muscle passive fibre (`sigma0 \int_1 F_P`).
+    pub muscle_passive: f64,
+    /// Muscle volumetric.
+    pub muscle_volumetric: f64,
+    /// Kinetic energy of muscle and aponeuroses.
+    pub kinetic: f64,
+}
+
+impl Energies {
+    /// Sum of the stored (non-kinetic, non-active) potentials.
+    pub fn elastic(&self) -> f64 {
+        self.aponeurosis + self.muscle_base + self.muscle_passive + self.muscle_volumetric
+    }
+
+    /// Divide every entry by `v` (densities in J/m^3).
+    pub fn per_volume(&self, v: f64) -> Energies {
+        Energies {
+            aponeurosis: self.aponeurosis / v,
+            muscle_base: self.muscle_base / v,
+            muscle_active: self.muscle_active / v,
+            muscle_passive: self.muscle_passive / v,
+            muscle_volumetric: self.muscle_volumetric / v,
+            kinetic: self.kinetic / v,
+        }
+    }
+}
+
+/// One recorded step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Record {
+    /// Time (s).
+    pub t: f64,
+    /// Muscle length `l` (m).
+    pub length: f64,
+    /// End force `F_x` (N, tension positive).
+    pub force: f64,
+    /// Excitation.
+    pub excitation: f64,
+    /// Activation.
+    pub activation: f64,
+    /// Energies (J).
+    pub energy: Energies,
+    /// Energy account (J).
+    pub account: EnergyAccount,
+    /// Volume-weighted mean isochoric fibre stretch in the muscle.
+    pub fibre_stretch: f64,
+    /// Volume-weighted mean fibre angle to the x axis (degrees).
+    pub pennation_deg: f64,
+    /// x of the mid-muscle probe point (m).
+    pub probe_x: f64,
+    /// x of the moving end (m).
+    pub end_x: f64,
+    /// Newton iterations of this step.
+    pub newton: usize,
+}
+
+/// A running simulation.
+pub struct Simulation {
+    /// The discretised model.
+    pub model: Model,
+    /// Scheme.
+    pub scheme: Scheme,
+    /// Protocol.
+    pub protocol: Protocol,
+    /// Newton controls.
+    pub newton: NewtonOptions,
+    /// Time (s).
+    pub t: f64,
+    /// Displacement (all dofs).
+    pub u: Vec<f64>,
+    /// Velocity.
+    pub v: Vec<f64>,
+    /// Acceleration.
+    pub a: Vec<f64>,
+    /// Activation.
+    pub activation: f64,
+    lambda: Vec<f64>,
+    psi_act: Vec<f64>,
+    s_act: Vec<f64>,
+    reaction: Vec<f64>,
+    account: EnergyAccount,
+    /// Records, one per step (plus the initial state).
+    pub records: Vec<Record>,
+    /// Total Newton iterations.
+    pub newton_total: usize,
+    force_scale: f64,
+}
+
+impl Simulation {
+    /// Set up, and solve the passive static equilibrium at rest length (the reference state
+    /// carries the small fibre prestresses `sigma0 F_P(1)` and `sigma0 g(1)`; the run starts
+    /// from the equilibrium they produce, at rest).
+    pub fn new(model: Model, scheme: Scheme, protocol: Protocol) -> Result<Self> {
+        let ndof = model.mesh.n_dofs();
+        let nqt = model.nq * model.mesh.elements.len();
+        let force_scale = model.mat.sigma0 * model.volume().powf(2.0 / 3.0);
+        let mut sim = Simulation {
+            model,
+            scheme,
+            protocol,
+            newton: NewtonOptions::default(),
+            t: 0.0,
+            u: vec![0.0; ndof],
+            v: vec![0.0; ndof],
+            a: vec![0.0; ndof],
+            activation: 0.0,
+            lambda: vec![1.0; nqt],
+            psi_act: vec![0.0; nqt],
+            s_act: vec![0.0; nqt],
+            reaction: vec![0.0; ndof],
+            account: EnergyAccount::default(),
+            records: Vec::new(),
+            newton_total: 0,
+            force_scale,
+        };
+        sim.static_solve(0.0, 0.0, 1)?;
+        let (rec, lam, s) = sim.observe(0)?;
+        sim.lambda = lam;
+        sim.s_act = s;
+        sim.records.push(rec);
+        Ok(sim)
+    }
+
+    /// Static equilibrium at activation `a`, end motion `m` (zero fibre velocity), reached
+    /// in `increments` load steps in `a` from the current state.
+    pub fn static_solve(&mut self, a: f64, m: f64, increments: usize) -> Result<usize> {
+        let a0 = self.activation;
+        let mut its = 0;
+        for k in 1..=increments.max(1) {
+            let ak = a0 + (a - a0) * k as f64 / increments.max(1) as f64;
+            self.activation = ak;
+            self.apply_constraints(m);
+            let u_n = self.u.clone();
+            its += self.newton_solve(&u_n, 0.0, 0.0, None)?;
+        }
+        Ok(its)
+    }
+
+    fn apply_constraints(&mut self, m: f64) {
+        for c in &self.model.mesh.constraints {
+            self.u[c.dof] = c.base + c.motion * m;
+        }
+    }
+
+    /// Kinematic coefficients: `acc = ca (u - u_n) + acc0`, `vel = cv (u - u_n) + vel0`.
+    fn kinematics(&self, dt: f64) -> (f64, f64, Vec<f64>, Vec<f64>) {
+        let n = self.u.len();
+        match self.scheme {
+            Scheme::BackwardEuler => {
+                let acc0 = self.v.iter().map(|v| -v / dt).collect();
+                (1.0 / (dt * dt), 1.0 / dt, acc0, vec![0.0; n])
+            }
+            Scheme::Newmark { beta, gamma } => {
+                let ca = 1.0 / (beta * dt * dt);
+                let acc0: Vec<f64> = (0..n)
+                    .map(|i| -ca * (dt * self.v[i] + dt * dt * (0.5 - beta) * self.a[i]))
+                    .collect();
+                let vel0 = (0..n)
+                    .map(|i| self.v[i] + dt * ((1.0 - gamma) * self.a[i] + gamma * acc0[i]))
+                    .collect();
+                (ca, gamma * dt * ca, acc0, vel0)
+            }
+            Scheme::QuasiStatic => (0.0, 1.0 / dt, vec![0.0; n], vec![0.0; n]),
+        }
+    }
+
+    /// Newton-Raphson for `f_int(u) + M (ca (u - u_n) + acc0) = 0` on the free dofs.
+    fn newton_solve(
+        &mut self,
+        u_n: &[f64],
+        inv_dt: f64,
+        ca: f64,
+        acc0: Option<&[f64]>,
+    ) -> Result<usize> {
+        let lam = std::mem::take(&mut self.lambda);
+        let result = self.newton_inner(u_n, inv_dt, ca, acc0, &lam);
+        self.lambda = lam;
+        result
+    }
+
+    fn residual(
+        &self,
+        u: &[f64],
+        u_n: &[f64],
+        step: &StepData<'_>,
+        ca: f64,
+        acc0: Option<&[f64]>,
+        tangent: bool,
+    ) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        let asm = self.model.assemble(u, step, tangent)?;
+        let mut full = asm.f_int;
+        if let Some(acc0) = acc0 {
+            let acc: Vec<f64> = (0..u.len())
+                .map(|i| ca * (u[i] - u_n[i]) + acc0[i])
+                .collect();
+            let mut ma = vec![0.0; u.len()];
+            self.model.mass_mul(&acc, &mut ma);
+            for i in 0..u.len() {
+                full[i] += ma[i];
+            }
+        }
+        let r: Vec<f64> = self.model.free.iter().map(|&d| full[d]).collect();
+        let mut k = asm.k;
+        if tangent && ca != 0.0 {
+            for (kv, mv) in k.iter_mut().zip(self.model.mass_free()) {
+                *kv += ca * mv;
+            }
+        }
+        Ok((r, k, full))
+    }
+
+    fn newton_inner(
+        &mut self,
+        u_n: &[f64],
+        inv_dt: f64,
+        ca: f64,
+        acc0: Option<&[f64]>,
+        lam: &[f64],
+    ) -> Result<usize> {
+        let step = StepData {
+            activation: self.activation,
+            inv_dt,
+            lambda_prev: lam,
+        };
+        let tol = self.newton.rtol * self.force_scale;
+        let norm = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let (mut r, mut k, mut full) = self.residual(&self.u, u_n, &step, ca, acc0, true)?;
+        let mut rn = norm(&r);
+        let mut it = 0;
+        while rn > tol {
+            if it >= self.newton.max_iter {
+                return Err(Error::NoConvergence {
+                    t: self.t,
+                    iterations: it,
+                    residual: rn,
+                });
+            }
+            it += 1;
+            let mut du = self.model.solve(&k, &r)?;
+            for x in du.iter_mut() {
+                *x = -*x;
+            }
+            let mut alpha = 1.0;
+            let mut accepted = None;
+            for _ in 0..=self.newton.max_halvings {
+                let mut ut = self.u.clone();
+                for (fi, &d) in self.model.free.iter().enumerate() {
+                    ut[d] += alpha * du[fi];
+                }
+                match self.residual(&ut, u_n, &step, ca, acc0, true) {
+                    Ok((rt, kt, ft)) => {
+                        let rtn = norm(&rt);
+                        if rtn <= (1.0 - 1e-4 * alpha) * rn || rtn <= tol {
+                            accepted = Some((ut, rt, kt, ft, rtn));
+                            break;
+                        }
+                    }
+                    Err(Error::Inverted { .. }) => {}
+                    Err(e) => return Err(e),
+                }
+                alpha *= 0.5;
+            }
+            match accepted {
+                Some((ut, rt, kt, ft, rtn)) => {
+                    self.u = ut;
+                    r = rt;
+                    k = kt;
+                    full = ft;
+                    rn = rtn;
+                }
+                None => {
+                    return Err(Error::NoConvergence {
+                        t: self.t,
+                        iterations: it,
+                        residual: rn,
+                    })
+                }
+            }
+        }
+        self.reaction = full;
+        self.newton_total += it;
+        Ok(it)
+    }
+
+    /// Energies, means and probes of the current state; returns the record and the new
+    /// per-point fibre stretch and active stress.
+    fn observe(&self, newton: usize) -> Result<(Record, Vec<f64>, Vec<f64>)> {
+        let step = StepData {
+            activation: self.activation,
+            inv_dt: 0.0,
+            lambda_prev: &self.lambda,
+        };
+        // The active stress must be evaluated with the step's fibre velocity.
+        let dt = 1.0 / (self.protocol.frequency * self.protocol.steps_per_cycle as f64);
+        let step_v = StepData {
+            inv_dt: if self.records.is_empty() {
+                0.0
+            } else {
+                1.0 / dt
+            },
+            ..step
+        };
+        let qps = self.model.qp_outputs(&self.u, &step_v)?;
+        let mut e = Energies::default();
+        let (mut lam_w, mut ang_w, mut wm) = (0.0, 0.0, 0.0);
+        let mut lam = Vec::with_capacity(qps.len());
+        let mut s = Vec::with_capacity(qps.len());
+        for (k, q) in qps.iter().enumerate() {
+            let p = &q.point;
+            match q.region {
+                Region::Aponeurosis => {
+                    e.aponeurosis += q.w * (p.psi_base + p.psi_fibre_passive + q.psi_vol);
+                }
+                Region::Muscle => {
+                    e.muscle_base += q.w * p.psi_base;
+                    e.muscle_passive += q.w * p.psi_fibre_passive;
+                    e.muscle_volumetric += q.w * q.psi_vol;
+                    e.muscle_active += q.w * self.psi_act[k];
+                    lam_w += q.w * p.lambda;
+                    ang_w += q.w * p.dir[0].abs().min(1.0).acos().to_degrees();
+                    wm += q.w;
+                }
+            }
+            lam.push(p.lambda);
+            s.push(p.s_active);
+        }
+        let mut mv = vec![0.0; self.v.len()];
+        self.model.mass_mul(&self.v, &mut mv);
+        e.kinetic = 0.5 * self.v.iter().zip(&mv).map(|(a, b)| a * b).sum::<f64>();
+        let mesh = &self.model.mesh;
+        let force: f64 = mesh.force_dofs.iter().map(|&d| self.reaction[d]).sum();
+        let end_x = mesh.rest_length + mesh.force_dofs.first().map_or(0.0, |&d| self.u[d]);
+        let (pe, pq) = self.model.probe;
+        let probe = &qps[pe * self.model.nq + pq];
+        let probe_x = self.model.qp_position(pe, pq)[0] + probe.u[0];
+        Ok((
+            Record {
+                t: self.t,
+                length: end_x - mesh.fixed_x,
+                force,
+                excitation: self.protocol.excitation.value(self.t),
+                activation: self.activation,
+                energy: e,
+                account: self.account,
+                fibre_stretch: if wm > 0.0 { lam_w / wm } else { 1.0 },
+                pennation_deg: if wm > 0.0 { ang_w / wm } else { 0.0 },
+                probe_x,
+                end_x,
+                newton,
+            },
+            lam,
+            s,
+        ))
+    }
+
+    /// Advance one time step.
+    pub fn step(&mut self) -> Result<()> {
+        let p = self.protocol;
+        let dt = 1.0 / (p.frequency * p.steps_per_cycle as f64);
+        let t1 = self.t + dt;
+        let u_exc = p.excitation.value(self.t + 0.5 * dt);
+        self.activation = p.activation.exact(u_exc, self.activation, dt);
+        let u_n = self.u.clone();
+        let reaction_n = self.reaction.clone();
+        let (ca, cv, acc0, vel0) = self.kinematics(dt);
+        // Predictor: constant velocity; then the prescribed end.
+        for &d in &self.model.free {
+            self.u[d] += dt * self.v[d];
+        }
+        let l0 = self.model.mesh.rest_length;
+        self.apply_constraints(p.motion(l0, t1));
+        self.t = t1;
+        let inertia = !matches!(self.scheme, Scheme::QuasiStatic);
+        let it = self.newton_solve(&u_n, 1.0 / dt, ca, if inertia { Some(&acc0) } else { None })?;
+        // Update kinematics.
+        let n = self.u.len();
+        let v_old = self.v.clone();
+        for i in 0..n {
+            let du = self.u[i] - u_n[i];
+            self.a[i] = if inertia { ca * du + acc0[i] } else { 0.0 };
+            self.v[i] = cv * du + vel0[i];
+        }
+        // Energy account.
+        let theta = match self.scheme {
+            Scheme::BackwardEuler | Scheme::QuasiStatic => 1.0,
+            Scheme::Newmark { .. } => 0.5,
+        };
+        let mut w = 0.0;
+        for c in &self.model.mesh.constraints {
+            let d = c.dof;
+            w += (theta * self.reaction[d] + (1.0 - theta) * reaction_n[d]) * (self.u[d] - u_n[d]);
+        }
+        self.account.external_work += w;
+        if matches!(self.scheme, Scheme::BackwardEuler) {
+            let dv: Vec<f64> = (0..n).map(|i| self.v[i] - v_old[i]).collect();
+            let mut mdv = vec![0.0; n];
+            self.model.mass_mul(&dv, &mut mdv);
+            self.account.be_kinetic_dissipation +=
+                0.5 * dv.iter().zip(&mdv).map(|(a, b)| a * b).sum::<f64>();
+        }
+        let (_, lam, s) = self.observe(it)?;
+        for k in 0..lam.len() {
+            self.psi_act[k] +=
+                (theta * s[k] + (1.0 - theta) * self.s_act[k]) * (lam[k] - self.lambda[k]);
+        }
+        self.lambda = lam;
+        self.s_act = s;
+        let (rec, _, _) = self.observe(it)?;
+        self.records.push(rec);
+        Ok(())
+    }
+
+    /// Run the protocol's cycles.
+    pub fn run(&mut self) -> Result<()> {
+        let n = self.protocol.cycles * self.protocol.steps_per_cycle;
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Muscle + aponeurosis mass (kg).
+    pub fn mass(&self) -> f64 {
+        self.model.mat.density * self.model.volume()
+    }
+
+    /// Analyse cycle `c` (0-based) of the records.
+    pub fn cycle(&self, c: usize) -> Option<CycleResult> {
+        let spc = self.protocol.steps_per_cycle;
+        let r = self.records.get(c * spc..=(c + 1) * spc)?;
+        let l: Vec<f64> = r.iter().map(|x| x.length).collect();
+        let f: Vec<f64> = r.iter().map(|x| x.force).collect();
+        let w = work(&l, &f);
+        let vol = self.model.volume();
+        let omega = 2.0 * std::f64::consts::PI * self.protocol.frequency;
+        let ts: Vec<f64> = r[..spc].iter().map(|x| x.t).collect();
+        let mesh = &self.model.mesh;
+        let (pe, pq) = self.model.probe;
+        let mid_rest = self.model.qp_position(pe, pq)[0] - mesh.fixed_x;
+        let px: Vec<f64> = r[..spc]
+            .iter()
+            .map(|x| (x.probe_x - mesh.fixed_x) / mid_rest)
+            .collect();
+        let ex: Vec<f64> = r[..spc]
+            .iter()
+            .map(|x| (x.end_x - mesh.fixed_x) / mesh.rest_length)
+            .collect();
+        let fm = Fourier3::fit(omega, &ts, &px)?;
+        let fe = Fourier3::fit(omega, &ts, &ex)?;
+        let (amax_mid, amin_mid) = fm.acceleration_extrema(ts[0], 1000);
+        let (amax_end, amin_end) = fe.acceleration_extrema(ts[0], 1000);
+        let first = &r[0];
+        let last = &r[spc];
+        let mean = |g: &dyn Fn(&Record) -> f64| r[1..].iter().map(g).sum::<f64>() / spc as f64;
+        let de = Energies {
+            aponeurosis: last.energy.aponeurosis - first.energy.aponeurosis,
+            muscle_base: last.energy.muscle_base - first.energy.muscle_base,
+            muscle_active: last.energy.muscle_active - first.energy.muscle_active,
+            muscle_passive: last.energy.muscle_passive - first.energy.muscle_passive,
+            muscle_volumetric: last.energy.muscle_volumetric - first.energy.muscle_volumetric,
+            kinetic: last.energy.kinetic - first.energy.kinetic,
+        };
+        let ext = last.account.external_work - first.account.external_work;
+        let stored = de.elastic() + de.kinetic + de.muscle_active;
+        Some(CycleResult {
+            work: w,
+            work_specific: w / (self.model.mat.density * vol),
+            mean_energy_density: Energies {
+                aponeurosis: mean(&|x| x.energy.aponeurosis) / vol,
+                muscle_base: mean(&|x| x.energy.muscle_base) / vol,
+                muscle_active: mean(&|x| x.energy.muscle_active) / vol,
+                muscle_passive: mean(&|x| x.energy.muscle_passive) / vol,
+                muscle_volumetric: mean(&|x| x.energy.muscle_volumetric) / vol,
+                kinetic: mean(&|x| x.energy.kinetic) / vol,
+            },
+            peak_kinetic_density: r.iter().map(|x| x.energy.kinetic).fold(0.0, f64::max) / vol,
+            energy_change: de,
+            external_work: ext,
+            dissipation: ext - stored,
+            be_kinetic_dissipation: last.account.be_kinetic_dissipation
+                - first.account.be_kinetic_dissipation,
+            amax_mid,
+            amin_mid,
+            amax_end,
+            amin_end,
+            stretch_range: minmax(r.iter().map(|x| x.fibre_stretch)),
+            pennation_range: minmax(r.iter().map(|x| x.pennation_deg)),
+        })
+    }
+}
+
+fn minmax(it: impl Iterator<Item = f64>) -> (f64, f64) {
+    it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    })
+}
+
+/// Results of one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleResult {
+    /// Net work done by the muscle on its end, `-\oint F_x dl` (J).
+    pub work: f64,
+    /// `W* = W / (rho V)` (J/kg).
+    pub work_specific: f64,
+    /// Cycle-mean energy densities over the total volume (J/m^3).
+    pub mean_energy_density: Energies,
+    /// Peak kinetic energy density (J/m^3).
+    pub peak_kinetic_density: f64,
+    /// Change of every energy over the cycle (J).
+    pub energy_change: Energies,
+    /// Work done on the body by the prescribed end over the cycle (J) (= -work).
+    pub external_work: f64,
+    /// `external work - (d elastic + d kinetic + d active)`: numerical dissipation (J).
+    pub dissipation: f64,
+    /// The part of it that backward Euler removes from the kinetic energy (J).
+    pub be_kinetic_dissipation: f64,
+    /// Max normalised x acceleration of the mid point (1/s^2).
+    pub amax_mid: f64,
+    /// Min normalised x acceleration of the mid point (1/s^2).
+    pub amin_mid: f64,
+    /// Max normalised x acceleration of the moving end (1/s^2).
+    pub amax_end: f64,
+    /// Min normalised x acceleration of the moving end (1/s^2).
+    pub amin_end: f64,
+    /// (min, max) of the mean fibre stretch.
+    pub stretch_range: (f64, f64),
+    /// (min, max) of the mean pennation angle (degrees).
+    pub pennation_range: (f64, f64),
+}
