@@ -10,11 +10,12 @@
 //! its first and second derivative, build the step's Hermite polynomial, integrate 1 ms, and
 //! read force, muscle length, activation and work. The FMU side does it through the C ABI of
 //! the built `libmtu_fmu.so` (`MTU_FMU_SO` overrides the path). Each figure is the best of
-//! several repetitions of 2 s simulated (4 cycles) from t = 0; the overhead is
-//! (FMU - direct) / direct.
+//! several repetitions of 2 s simulated (4 cycles) from t = 0, timing the stepping loop only
+//! in thread CPU time (the machine is shared; wall time would count the others' load)
+//! (instantiation and initialization excluded on both sides); the overhead is
+//! the median over interleaved pairs of (FMU - direct) / direct.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use fmi2_testkit::{Fmu, Slave, OK};
 use mtu_fmu::input::{hermite, InputTrack};
@@ -26,8 +27,43 @@ use muscle::params::MuscleParams;
 use muscle::simulation::Simulation;
 
 const H: f64 = 1e-3;
+
+/// `struct timespec` of Linux x86_64 / aarch64.
+#[repr(C)]
+struct Timespec {
+    sec: i64,
+    nsec: i64,
+}
+
+extern "C" {
+    fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+}
+
+/// CPU time of the calling thread (s): `CLOCK_THREAD_CPUTIME_ID`, so that the other
+/// processes on the shared machine do not count (wall time would).
+fn thread_cpu_time() -> f64 {
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut ts = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: clock_gettime from the C library std links; ts is a valid out pointer.
+    let r = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if r != 0 {
+        return f64::NAN;
+    }
+    ts.sec as f64 + ts.nsec as f64 * 1e-9
+}
+
+/// A stopwatch of thread CPU time.
+struct Cpu(f64);
+impl Cpu {
+    fn now() -> Self {
+        Cpu(thread_cpu_time())
+    }
+    fn elapsed(&self) -> f64 {
+        thread_cpu_time() - self.0
+    }
+}
 const STEPS: usize = 2000;
-const REPS: usize = 7;
+const REPS: usize = 15;
 
 fn condition() -> (MuscleParams, Motion, SquareWave) {
     let p = MuscleParams::preset("rat_plantaris").expect("preset");
@@ -42,7 +78,6 @@ fn condition() -> (MuscleParams, Motion, SquareWave) {
 /// The library alone, stepped as the FMU steps it. Returns (seconds, work, steps taken).
 fn direct(metabolics: bool) -> (f64, f64, u64) {
     let (p, motion, exc) = condition();
-    let t = Instant::now();
     let (x0, v0, a0) = motion.eval(0.0);
     let mut track = InputTrack::new(0.0, x0);
     track.pending_v = Some(v0);
@@ -59,6 +94,7 @@ fn direct(metabolics: bool) -> (f64, f64, u64) {
     }
     chain.set_excitation(exc.value_between(0.0, H)).expect("u");
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
+    let t = Cpu::now();
     let mut acc = 0.0;
     for k in 0..STEPS {
         let t = k as f64 * H;
@@ -88,7 +124,7 @@ fn direct(metabolics: bool) -> (f64, f64, u64) {
         let o = sim.observe();
         acc += o.force + o.muscle_length + o.activation;
     }
-    let el = t.elapsed().as_secs_f64();
+    let el = t.elapsed();
     std::hint::black_box(acc);
     (el, sim.observe().work, sim.stats().accepted)
 }
@@ -96,7 +132,6 @@ fn direct(metabolics: bool) -> (f64, f64, u64) {
 fn through_fmi(fmu: &Fmu, metabolics: bool) -> (f64, f64) {
     let (_, motion, exc) = condition();
     let guid = fmi2_slave::guid::<MtuFmu>();
-    let t = Instant::now();
     let s = Slave::instantiate(fmu, "bench", &guid, None, false).expect("instantiate");
     let b = [i32::from(metabolics)];
     assert_eq!(s.set_boolean(&[vr::METABOLICS], &b), OK);
@@ -110,6 +145,7 @@ fn through_fmi(fmu: &Fmu, metabolics: bool) -> (f64, f64) {
     assert_eq!(s.exit_init(), OK);
     let outs = [vr::FORCE, vr::MUSCLE_LENGTH, vr::ACTIVATION, vr::WORK];
     let mut out = [0.0; 4];
+    let t = Cpu::now();
     let mut acc = 0.0;
     for k in 0..STEPS {
         let t = k as f64 * H;
@@ -122,7 +158,7 @@ fn through_fmi(fmu: &Fmu, metabolics: bool) -> (f64, f64) {
         assert_eq!(st, OK);
         acc += out[0] + out[1] + out[2];
     }
-    let el = t.elapsed().as_secs_f64();
+    let el = t.elapsed();
     std::hint::black_box(acc);
     (el, out[3])
 }
@@ -145,29 +181,38 @@ fn main() -> Result<(), String> {
     for metabolics in [true, false] {
         let mut best_d = f64::INFINITY;
         let mut best_f = f64::INFINITY;
-        let (mut wd, mut wf, mut steps) = (0.0, 0.0, 0);
-        // interleaved repetitions, so that both sides see the same machine load
-        for _ in 0..REPS {
-            let (d, w, n) = direct(metabolics);
+        let (mut wd, mut steps) = (0.0, 0);
+        let mut ratios = Vec::with_capacity(REPS);
+        // interleaved pairs (the order alternates), so that both sides see the same machine
+        // load; the overhead is the median of the paired ratios
+        for rep in 0..REPS {
+            let ((d, w, n), (f, wf)) = if rep % 2 == 0 {
+                let a = direct(metabolics);
+                (a, through_fmi(&fmu, metabolics))
+            } else {
+                let b = through_fmi(&fmu, metabolics);
+                (direct(metabolics), b)
+            };
+            (wd, steps) = (w, n);
             best_d = best_d.min(d);
-            wd = w;
-            steps = n;
-            let (f, w) = through_fmi(&fmu, metabolics);
             best_f = best_f.min(f);
-            wf = w;
+            ratios.push(f / d);
+            if wd != wf {
+                return Err(format!("the two sides disagree: work {wd} vs {wf}"));
+            }
         }
-        if wd != wf {
-            return Err(format!("the two sides disagree: work {wd} vs {wf}"));
-        }
-        let overhead = (best_f - best_d) / best_d;
+        ratios.sort_by(f64::total_cmp);
+        let overhead = ratios[REPS / 2] - 1.0;
         println!(
-            "metabolics {:<5}: direct {:8.2} us/step ({:6.0}x real time), FMU {:8.2} us/step ({:6.0}x), overhead {:+.1} % ({} integrator steps, work {wd:.9e} J identical); target <= 10 %: {}",
+            "metabolics {:<5}: best direct {:8.2} us/step ({:6.0}x real time in CPU time), best FMU {:8.2} us/step ({:6.0}x); median paired overhead {:+.1} % (quartiles {:+.1} .. {:+.1} %) ({} integrator steps, work {wd:.9e} J identical); target <= 10 %: {}",
             metabolics,
             best_d / STEPS as f64 * 1e6,
             STEPS as f64 * H / best_d,
             best_f / STEPS as f64 * 1e6,
             STEPS as f64 * H / best_f,
             overhead * 100.0,
+            (ratios[REPS / 4] - 1.0) * 100.0,
+            (ratios[3 * REPS / 4] - 1.0) * 100.0,
             steps,
             if overhead <= 0.10 { "met" } else { "NOT met" }
         );
