@@ -15,7 +15,13 @@
 //! | nothing new | the previous `M` continues | | |
 //!
 //! (With fewer previous points the estimate drops one order: two values give the secant
-//! slope and `a = 0`; the first point gives `v = 0`.)
+//! slope and `a = 0`; the first point gives `v = 0`.) **Jumps** of a value-only input: when
+//! the parabola through the three previous values misses the new value by more than half of
+//! the last change (a smooth signal misses by `O(h^3)`, a jump by about its size), the new
+//! value is held (`v = a = 0`) and the values before the jump are forgotten, so a step input
+//! is followed without overshoot. With fewer than three previous values there is no such
+//! test, and a jump overshoots by the extrapolation (the secant slope: once by the jump's
+//! size).
 //!
 //! The step's end motion is then the cubic Hermite polynomial that **starts at the current
 //! end position and velocity** (so the prescribed motion is continuous in position and
@@ -53,9 +59,9 @@ pub struct InputTrack {
     pub pending_v: Option<f64>,
     /// Second derivative set since the last step.
     pub pending_a: Option<f64>,
-    /// The last three communication points with new input, most recent first (three, so
-    /// that a sample replaced at the same time still leaves two earlier ones).
-    pub history: [Option<Sample>; 3],
+    /// The last four communication points with new input, most recent first (four, so
+    /// that a sample replaced at the same time still leaves three earlier ones).
+    pub history: [Option<Sample>; 4],
 }
 
 impl InputTrack {
@@ -67,7 +73,7 @@ impl InputTrack {
             pending_x: Some(x),
             pending_v: None,
             pending_a: None,
-            history: [None, None, None],
+            history: [None, None, None, None],
         }
     }
 
@@ -111,6 +117,8 @@ impl InputTrack {
             .collect();
         let p1 = prev.first().copied();
         let p2 = prev.get(1).copied();
+        let p3 = prev.get(2).copied();
+        let mut jump = false;
         let (v, a, j) = match (v_set, a_set) {
             (Some(v), Some(a)) => {
                 let j = p1.map_or(0.0, |p| (a - p.a) / (t - p.t));
@@ -121,7 +129,16 @@ impl InputTrack {
                 (v, a, 0.0)
             }
             (None, a_set) => {
+                // A jump: the parabola through the three previous values misses the new one
+                // by more than half the last change (a smooth signal misses by O(h^3)).
+                if let (Some(p1), Some(p2), Some(p3)) = (p1, p2, p3) {
+                    let (pv, pa) = parabola(p3, p2, p1.t, p1.x);
+                    let dt = t - p1.t;
+                    let miss = (x - (p1.x + pv * dt + 0.5 * pa * dt * dt)).abs();
+                    jump = miss > 0.5 * (x - p1.x).abs() && miss > 1e-12 * x.abs();
+                }
                 let (v, a) = match (p1, p2) {
+                    _ if jump => (0.0, 0.0),
                     (Some(p1), Some(p2)) => parabola(p2, p1, t, x),
                     (Some(p1), None) => ((x - p1.x) / (t - p1.t), 0.0),
                     _ => (
@@ -146,7 +163,12 @@ impl InputTrack {
         self.t_k = t;
         self.taylor = [x, v, a, j];
         let s = Sample { t, x, v, a };
-        self.history = [Some(s), p1, p2];
+        // After a jump the values before it say nothing about the signal after it.
+        self.history = if jump {
+            [Some(s), None, None, None]
+        } else {
+            [Some(s), p1, p2, p3]
+        };
     }
 }
 
@@ -217,6 +239,40 @@ mod tests {
         m.commit(0.003);
         assert!(m.taylor.iter().all(|v| v.is_finite()));
         assert!((m.taylor[1] - (0.01 - 0.4 * 0.003)).abs() < 1e-10);
+    }
+
+    #[test]
+    fn a_step_of_a_value_only_input_is_held_not_extrapolated() {
+        let h = 1e-3;
+        let mut m = InputTrack::new(0.0, 0.04);
+        m.commit(0.0);
+        for k in 1..=3 {
+            m.pending_x = Some(0.04);
+            m.commit(k as f64 * h);
+        }
+        assert_eq!(m.taylor, [0.04, 0.0, 0.0, 0.0]);
+        // step to 0.041: held, the end aims at the new value (no overshoot)
+        for k in 4..10 {
+            m.pending_x = Some(0.041);
+            m.commit(k as f64 * h);
+            let (x, v) = m.eval((k + 1) as f64 * h);
+            assert_eq!((x, v), (0.041, 0.0), "step {k}: {m:?}");
+        }
+        // a smooth signal is never taken for a jump
+        let f = |t: f64| 0.04 + 0.002 * (4.0 * std::f64::consts::PI * t).cos();
+        let mut m = InputTrack::new(0.0, f(0.0));
+        m.commit(0.0);
+        for k in 1..2000 {
+            let t = k as f64 * h;
+            m.pending_x = Some(f(t));
+            m.commit(t);
+            if k > 3 {
+                assert!(m.history[3].is_some(), "false jump at step {k}");
+                let (x, _) = m.eval(t + h);
+                // third-order error: about h^3 x''' = 1e-9 * 0.002 (4 pi)^3 = 4e-9
+                assert!((x - f(t + h)).abs() < 6e-9, "step {k}: {x} vs {}", f(t + h));
+            }
+        }
     }
 
     #[test]

@@ -20,9 +20,10 @@
 //!   condition). **Without derivatives** (value only) the velocity and acceleration are the
 //!   slope and curvature of the parabola through the last three communication values
 //!   (secant slope after two, at rest after one): a smooth signal sampled by a master that
-//!   knows no derivatives is followed to second order, and a jump of the input is spread over
-//!   one step instead of being an infinite end velocity. Setting nothing continues the
-//!   previous polynomial.
+//!   knows no derivatives is followed to second order. A jump of the input is recognised (the
+//!   parabola through the previous values misses it by more than half the change) and held,
+//!   so the end moves to the new value within one step, without overshoot, instead of jumping
+//!   (an infinite end velocity). Setting nothing continues the previous polynomial.
 //! - Outputs are the values at the FMU's current time, with the inputs that were in force
 //!   during the last step: setting an input changes no output before the next `fmi2DoStep`
 //!   (no direct feedthrough; the model description declares none).
@@ -1035,7 +1036,7 @@ impl Model for MtuFmu {
         s.input.pending_x = read_opt_f64(&mut r)?;
         s.input.pending_v = read_opt_f64(&mut r)?;
         s.input.pending_a = read_opt_f64(&mut r)?;
-        for k in 0..3 {
+        for k in 0..4 {
             let some = r.bool().map_err(state_err)?;
             let mut v = [0.0; 4];
             for x in v.iter_mut() {

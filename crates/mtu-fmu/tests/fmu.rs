@@ -561,6 +561,20 @@ fn value_only_input_follows_the_signal_to_second_order() {
     }
     assert_eq!(get(&s, vr::MUSCLE_LENGTH), l);
     assert_eq!(get(&s, vr::MUSCLE_VELOCITY), 0.0);
+    // a step of a value-only input (after at least three held values) is followed without
+    // overshoot: the end reaches the new value in one step and stays there
+    for k in 20..25 {
+        assert_eq!(s.set_real(&[vr::MTU_LENGTH], &[l]), OK);
+        assert_eq!(s.do_step(k as f64 * H, H), OK);
+    }
+    let l1 = 1.01 * l;
+    for k in 25..30 {
+        assert_eq!(s.set_real(&[vr::MTU_LENGTH], &[l1]), OK);
+        assert_eq!(s.do_step(k as f64 * H, H), OK, "{:?}", s.take_logs());
+        let x = get(&s, vr::MUSCLE_LENGTH);
+        assert!((x - l1).abs() <= 1e-15 * l1, "step {k}: {x} vs {l1}");
+        assert!(get(&s, vr::FORCE).is_finite());
+    }
 }
 
 #[test]
