@@ -48,6 +48,8 @@
 //! running simulation, which is rebuilt from that configuration (not from this instance's
 //! parameters or resources) on deserialization.
 
+#![warn(missing_docs)]
+
 pub mod input;
 pub mod params;
 
@@ -400,8 +402,7 @@ impl MtuFmu {
     }
 
     /// The motion at the start: the master's polynomial at `t0`.
-    fn start_motion(&self, t0: f64) -> Motion {
-        debug_assert!(self.input.t_k <= t0);
+    fn start_motion(&self) -> Motion {
         let [x, v, a, j] = self.input.taylor;
         Motion::Polynomial {
             t0: self.input.t_k,
@@ -414,12 +415,15 @@ impl MtuFmu {
         let cfg = self.config()?;
         let mut input = self.input.clone();
         input.commit(self.start_time);
-        let mut me = self.clone();
-        me.input = input;
+        let [x, v, a, j] = input.taylor;
+        let motion = Motion::Polynomial {
+            t0: input.t_k,
+            c: [x, v, 0.5 * a, j / 6.0],
+        };
         cfg.build(
             self.start_time,
             self.initial_activation,
-            me.start_motion(self.start_time),
+            motion,
             self.excitation,
         )
     }
@@ -747,7 +751,7 @@ impl Model for MtuFmu {
         let sim = cfg.build(
             self.start_time,
             self.initial_activation,
-            self.start_motion(self.start_time),
+            self.start_motion(),
             self.excitation,
         )?;
         ctx.event(&format!(
