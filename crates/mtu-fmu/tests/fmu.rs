@@ -534,7 +534,17 @@ fn chapter4_work_loop_reproduces_the_library() {
         resid.abs() <= 1e-6 * cycles as f64 * fmu_w[2].abs(),
         "W_CE {ce} vs W + dK + dU + D: residual {resid:e}"
     );
-    // metabolic outputs: positive energies, E_abs >= E for every model
+    // metabolic outputs: the library's rates and energies (same state, so exactly), positive
+    // energies, E_abs >= E for every model
+    let rates = sim.metabolic_rates().unwrap();
+    let energies = sim.metabolic_energies().unwrap();
+    for m in 0..6 {
+        assert_eq!(get(&s, vr::metabolic(m, 0)), rates[m].heat, "model {m}");
+        assert_eq!(get(&s, vr::metabolic(m, 1)), rates[m].e, "model {m}");
+        assert_eq!(get(&s, vr::metabolic(m, 2)), rates[m].e_abs, "model {m}");
+        assert_eq!(get(&s, vr::metabolic(m, 3)), energies[m].0, "model {m}");
+        assert_eq!(get(&s, vr::metabolic(m, 4)), energies[m].1, "model {m}");
+    }
     for m in 0..6 {
         let e = get(&s, vr::metabolic(m, 3));
         let e_abs = get(&s, vr::metabolic(m, 4));
