@@ -447,6 +447,7 @@ pub struct Simulation {
     magnitude: Vec<f64>,
     probes: Vec<(String, Slot)>,
     t: f64,
+    grid_k: u64,
     stats: Stats,
     states: Vec<Option<SavedState>>,
 }
@@ -519,6 +520,7 @@ impl Simulation {
             interp,
             probes,
             t: spec.start_time,
+            grid_k: 0,
             stats: Stats::default(),
             states: (0..n).map(|_| None).collect(),
         };
@@ -658,7 +660,15 @@ impl Simulation {
         let h = self.spec.step;
         let tiny = 1e-9 * h;
         while self.t < t_end - tiny {
-            let mut t1 = (self.t + h).min(t_end);
+            // The nominal grid start + k h (no accumulated rounding); events and stop times
+            // shorten a step, and the next one returns to the grid.
+            let mut k = self.grid_k + 1;
+            let mut grid = self.spec.start_time + k as f64 * h;
+            if grid <= self.t + tiny {
+                k += 1;
+                grid = self.spec.start_time + k as f64 * h;
+            }
+            let mut t1 = grid.min(t_end);
             for (_, s) in &self.spec.signals {
                 let e = s.next_event(self.t);
                 if e < t1 - tiny {
@@ -669,7 +679,13 @@ impl Simulation {
             if t_end - t1 < tiny {
                 t1 = t_end;
             }
+            if (t1 - grid).abs() <= tiny {
+                t1 = grid;
+            }
             self.macro_step(t1)?;
+            if t1 == grid {
+                self.grid_k = k;
+            }
             if let Some(tr) = trace.as_deref_mut() {
                 self.sample(tr);
             }
@@ -788,17 +804,32 @@ impl Simulation {
 
     fn apply_inputs(&mut self, i: usize, polys: &[[f64; 3]], zoh_values: &[f64]) -> Result<()> {
         let vrs = self.inputs[i].0.clone();
-        if self.interp[i] {
-            let v: Vec<f64> = polys.iter().map(|p| p[0]).collect();
-            self.insts[i].set_reals(&vrs, &v)?;
-            for k in 1..=self.spec.input_order {
-                let d: Vec<f64> = polys.iter().map(|p| p[k as usize]).collect();
-                self.insts[i].set_input_derivatives(&vrs, k as i32, &d)?;
-            }
-            Ok(())
-        } else {
-            self.insts[i].set_reals(&vrs, zoh_values)
+        if !self.interp[i] {
+            return self.insts[i].set_reals(&vrs, zoh_values);
         }
+        // Piecewise-constant sources (square waves, constants) are held: steps end at
+        // their switches, so they need no derivatives (and an FMU may hold such an input
+        // without accepting derivatives for it).
+        let mut values = Vec::with_capacity(vrs.len());
+        let mut smooth = Vec::with_capacity(vrs.len());
+        for (k, &ci) in self.inputs[i].1.iter().enumerate() {
+            let held = matches!(self.conn_slot[ci], Slot::Signal(j)
+                if matches!(self.spec.signals[j].1, Signal::Square { .. } | Signal::Constant(_)));
+            values.push(if held { zoh_values[k] } else { polys[k][0] });
+            if !held {
+                smooth.push(k);
+            }
+        }
+        self.insts[i].set_reals(&vrs, &values)?;
+        if smooth.is_empty() {
+            return Ok(());
+        }
+        let svrs: Vec<u32> = smooth.iter().map(|&k| vrs[k]).collect();
+        for order in 1..=self.spec.input_order {
+            let d: Vec<f64> = smooth.iter().map(|&k| polys[k][order as usize]).collect();
+            self.insts[i].set_input_derivatives(&svrs, order as i32, &d)?;
+        }
+        Ok(())
     }
 
     /// Explicit schemes. `gs = Some((values at t0, i))` marks Gauss-Seidel: sources with

@@ -53,6 +53,8 @@ pub(crate) fn engine(ctx: &Arc<Ctx>) -> Engine {
     register_runs(&mut e, ctx);
     register_parallel(&mut e, ctx);
     register_output(&mut e, ctx);
+    super::extra_scenb::register(&mut e, ctx);
+    super::extra_scena::register(&mut e, ctx);
     e
 }
 

@@ -18,6 +18,8 @@
 
 mod api;
 mod convert;
+mod extra_scena;
+mod extra_scenb;
 mod plot;
 mod table;
 

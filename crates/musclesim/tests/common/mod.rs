@@ -1,0 +1,92 @@
+//! Test helpers: the hand-written C FMU (compiled and zipped here), paths of our FMUs,
+//! and running scripts.
+#![allow(dead_code)]
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+use musclesim::script::{self, ScriptOptions};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A fresh directory under the target dir for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("musclesim-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+/// `dahlquist.fmu`: compiled from tests/fixtures/dahlquist/dahlquist.c with the system C
+/// compiler, zipped with its hand-written modelDescription.xml. Built once per test binary.
+pub fn dahlquist_fmu() -> PathBuf {
+    static FMU: OnceLock<PathBuf> = OnceLock::new();
+    FMU.get_or_init(|| {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/dahlquist");
+        let dir = std::env::temp_dir().join(format!("musclesim-fixture-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("fixture dir");
+        let so = dir.join("dahlquist.so");
+        let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+        let out = Command::new(&cc)
+            .args(["-shared", "-fPIC", "-O1", "-Wall", "-o"])
+            .arg(&so)
+            .arg(src.join("dahlquist.c"))
+            .arg("-lm")
+            .output()
+            .unwrap_or_else(|e| panic!("cannot run the C compiler '{cc}': {e}"));
+        assert!(
+            out.status.success(),
+            "compiling the fixture FMU failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let fmu = dir.join("dahlquist.fmu");
+        let file = std::fs::File::create(&fmu).expect("create fmu");
+        let mut zip = zip::ZipWriter::new(file);
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        zip.start_file("modelDescription.xml", opts).expect("zip");
+        zip.write_all(&std::fs::read(src.join("modelDescription.xml")).expect("xml"))
+            .expect("zip");
+        zip.start_file("binaries/linux64/dahlquist.so", opts)
+            .expect("zip");
+        zip.write_all(&std::fs::read(&so).expect("so"))
+            .expect("zip");
+        zip.finish().expect("zip");
+        fmu
+    })
+    .clone()
+}
+
+/// One of our FMUs in dist/ (built by `cargo xtask dist`, which tests/run_all.sh runs first).
+pub fn dist(name: &str) -> PathBuf {
+    let p = root().join("dist").join(format!("{name}.fmu"));
+    assert!(
+        p.is_file(),
+        "{} is missing: run `cargo xtask dist` first (tests/run_all.sh does)",
+        p.display()
+    );
+    p
+}
+
+/// Options for a test script run: output in `out`, FMU paths relative to the workspace root.
+pub fn options(out: &Path) -> ScriptOptions {
+    ScriptOptions {
+        out_dir: out.to_owned(),
+        base_dir: root(),
+        quick: true,
+        jobs: 2,
+        progress: false,
+        max_operations: 5_000_000,
+        verbose: false,
+    }
+}
+
+/// Run script text; the error as a string.
+pub fn run(name: &str, src: &str, out: &Path) -> Result<script::ScriptOutcome, String> {
+    script::run_source(name, src, &options(out)).map_err(|e| e.to_string())
+}
