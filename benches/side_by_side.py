@@ -14,7 +14,8 @@ tolerance 1e-6, the net work of each cycle computed along the way. Timed, best o
 
 (a) our library: `crates/muscle/examples/workloop_bench.rs` (massless root model, Radau IIA,
     stops at every excitation switch; it reports its own wall time, model set-up excluded);
-(b) our FMU through the Rust master (`musclesim`): hook only, see `run_fmu_rust_master`;
+(b) our FMU through the Rust master `musclesim` (a scenario script, 5 ms macro steps,
+    input derivatives of order 2; see `run_fmu_rust_master`), when `dist/mtu.fmu` exists;
 (c) our FMU through fmpy (`FMU2Slave`, a Python master loop at a 5 ms communication step,
     exact input derivatives; see `run_fmu_fmpy`), when `dist/mtu.fmu` exists;
 (d) OpenSim 4.6 `RigidTendonMuscle` and `Millard2012EquilibriumMuscle` (rigid tendon),
@@ -120,16 +121,67 @@ def run_ours(strain: float, reps: int) -> dict:
 # ------------------------------------------------------------------------------------
 
 
-def run_fmu_rust_master(strain: float, reps: int) -> dict:
-    """TODO(issue 7, with the musclesim master): time `musclesim` running this task on
-    dist/mtu.fmu (prescribed mtu_length, square-wave excitation, 10 cycles). Needs a
-    scenario for a prescribed-length work loop; until both exist this is skipped."""
+MASTER_SCRIPT = """
+let f = fmu("dist/mtu.fmu");
+let s = system();
+s.add("mtu", f, #{ n_masses: 0, metabolics: false });
+s.square("u", #{ frequency: FREQ, duty: DUTY, amplitude: 1.0, phase: ONSET });
+s.sine("len", #{ frequency: FREQ, amplitude: STRAIN * L0, offset: L0, phase: 0.25 });
+s.connect("u", "mtu.excitation");
+s.connect("len", "mtu.mtu_length");
+s.step(STEP);
+s.input_order(2);
+let best = 1e9; let best_do = 1e9; let w = [];
+for i in 0..REPS {
+  let t1 = now_seconds();
+  let r = s.simulate(T_END, ["mtu.work"]);
+  let wall = now_seconds() - t1;
+  if wall < best { best = wall; }
+  if r.stats.do_step_seconds < best_do { best_do = r.stats.do_step_seconds; }
+  w = r.get("mtu.work");
+}
+let n = w.len() - 1;
+print(`wall_s=${best} do_step_s=${best_do} macro_steps=${n} work_first_J=${w[n / CYCLES] - w[0]} work_last_J=${w[n] - w[n - n / CYCLES]}`);
+"""
+
+
+def run_fmu_rust_master(strain: float, reps: int, step: float = 5e-3) -> dict:
+    """Our FMU (dist/mtu.fmu) through the Rust master `musclesim`: a scenario script
+    (written to a temporary directory) with a `square` excitation and a `sine` length
+    signal, macro step `step` (a divisor of 25 ms, so the master's event-aligned steps hit
+    every switch), input derivatives up to order 2, `n_masses = 0`, `metabolics = false`.
+    The time of `simulate` includes instantiation and initialization (the master offers no
+    way to time the stepping alone); the time spent inside `fmi2DoStep` is reported
+    beside it."""
+    import tempfile
+
     fmu = ROOT / "dist" / "mtu.fmu"
     if not fmu.exists():
-        return {"skipped": "dist/mtu.fmu does not exist yet (cargo xtask dist does not build it)"}
+        return {"skipped": "dist/mtu.fmu does not exist (run cargo xtask dist)"}
     if not (ROOT / "crates" / "musclesim" / "Cargo.toml").exists():
-        return {"skipped": "the musclesim master is not in the workspace yet"}
-    return {"skipped": "TODO: no prescribed-length work-loop scenario for musclesim yet"}
+        return {"skipped": "the musclesim master is not in the workspace"}
+    cargo = shutil.which("cargo")
+    if cargo is None:
+        return {"skipped": "cargo not found"}
+    subprocess.run([cargo, "build", "--release", "-q", "-p", "musclesim"], cwd=ROOT, check=True)
+    script = MASTER_SCRIPT
+    for key, value in [("T_END", CYCLES / FREQ), ("STRAIN", strain), ("STEP", step),
+                       ("FREQ", FREQ), ("DUTY", DUTY), ("ONSET", ONSET), ("L0", L0)]:
+        script = script.replace(key, repr(float(value)))
+    script = script.replace("REPS", str(reps)).replace("CYCLES", str(CYCLES))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "workloop_bench.rhai"
+        path.write_text(script)
+        out = subprocess.run(
+            [cargo, "run", "--release", "-q", "-p", "musclesim", "--", "run", str(path),
+             "--out", str(Path(tmp) / "out"), "--jobs", "1"],
+            cwd=ROOT, check=True, capture_output=True, text=True,
+        ).stdout
+    line = next(ln for ln in out.splitlines() if ln.startswith("wall_s="))
+    kv = {k: float(v) for k, v in (item.split("=", 1) for item in line.split())}
+    return {"wall_s": kv["wall_s"], "do_step_s": kv["do_step_s"],
+            "communication_step_s": step, "steps": int(kv["macro_steps"]),
+            "work_first_J": kv["work_first_J"], "work_last_J": kv["work_last_J"]}
 
 
 def fmu_motion(strain: float, t: float) -> tuple[float, float, float]:
@@ -348,6 +400,11 @@ def main() -> int:
             continue
         ratio = r["wall_s"] / ours if ours else float("nan")
         print(f"| {name} | {r['wall_s'] * 1e3:.3f} ms | {ratio:.1f} | {r['work_last_J']:.4e} |")
+    rm = res["ours_fmu_rust_master"]
+    if "skipped" not in rm:
+        print(f"(b) in detail: the wall time includes instantiation and initialization; "
+              f"{rm['steps']} fmi2DoStep calls took {rm['do_step_s'] * 1e3:.3f} ms "
+              f"({rm['do_step_s'] / ours:.1f}x the library)")
     if "skipped" not in os_res and ours:
         fastest_os = min(os_res[k]["wall_s"] for k in ("RigidTendonMuscle",
                                                       "Millard2012EquilibriumMuscle"))
