@@ -1,7 +1,8 @@
 //! Packaging tasks for the FMUs of this workspace.
 //!
 //! ```text
-//! cargo xtask dist              # release build, dist/<name>.fmu, modelDescription/<name>.xml
+//! cargo xtask dist              # release build, dist/<name>.fmu, modelDescription/<name>.xml,
+//!                               # and dist/<name>.ssp for every ssp/<name>/SystemStructure.ssd
 //! cargo xtask dist --only NAME  # just one FMU
 //! cargo xtask check             # release build, fail if modelDescription/<name>.xml is stale
 //! ```
@@ -244,6 +245,68 @@ fn dist(args: &[String]) -> Result<()> {
         fs::write(&md, &built.model_description).map_err(|e| format!("{}: {e}", md.display()))?;
         let out = write_fmu(&root, spec, &built)?;
         eprintln!("xtask: wrote {} and {}", out.display(), md.display());
+    }
+    pack_ssps(&root)
+}
+
+/// Packs every `ssp/<name>/` folder into `dist/<name>.ssp`: its files (at least
+/// `SystemStructure.ssd`) plus each FMU the SSD references as `source="resources/X.fmu"`,
+/// taken from `dist/X.fmu`. An SSP whose FMUs are not all in `dist/` (e.g. after
+/// `--only`) is skipped with a message.
+fn pack_ssps(root: &Path) -> Result<()> {
+    let ssp_root = root.join("ssp");
+    let Ok(entries) = fs::read_dir(&ssp_root) else {
+        return Ok(());
+    };
+    let mut dirs: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.join("SystemStructure.ssd").is_file())
+        .collect();
+    dirs.sort();
+    for dir in dirs {
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let ssd_path = dir.join("SystemStructure.ssd");
+        let ssd =
+            fs::read_to_string(&ssd_path).map_err(|e| format!("{}: {e}", ssd_path.display()))?;
+        let mut fmus: Vec<String> = ssd
+            .split("source=\"resources/")
+            .skip(1)
+            .filter_map(|rest| rest.split('"').next())
+            .map(str::to_owned)
+            .collect();
+        fmus.sort();
+        fmus.dedup();
+        let missing: Vec<&String> = fmus
+            .iter()
+            .filter(|f| !root.join("dist").join(f.as_str()).is_file())
+            .collect();
+        if !missing.is_empty() {
+            eprintln!("xtask: skipped dist/{name}.ssp (not in dist/: {missing:?})");
+            continue;
+        }
+        let out = root.join("dist").join(format!("{name}.ssp"));
+        let file = fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+        let mut zip = ZipWriter::new(file);
+        let opts = SimpleFileOptions::default()
+            .compression_method(CompressionMethod::Deflated)
+            .last_modified_time(DateTime::default())
+            .unix_permissions(0o644);
+        add_dir_recursive(&mut zip, &dir, "", opts)?;
+        zip.add_directory("resources/", opts.unix_permissions(0o755))
+            .map_err(|e| e.to_string())?;
+        for f in &fmus {
+            let p = root.join("dist").join(f);
+            let data = fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            zip.start_file(format!("resources/{f}"), opts)
+                .map_err(|e| e.to_string())?;
+            zip.write_all(&data).map_err(|e| e.to_string())?;
+        }
+        zip.finish().map_err(|e| e.to_string())?;
+        eprintln!("xtask: wrote {} ({} FMUs)", out.display(), fmus.len());
     }
     Ok(())
 }
