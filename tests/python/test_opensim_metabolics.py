@@ -79,12 +79,11 @@ Differences found, and how each is bridged (nothing is tuned; every transform is
    and the test adds OpenSim's work-rate difference to our E: E_os = E_ours + F_pas v
    (clamps off). With a clamp on, Wdot enters the clamp, so those comparisons use the states
    with F_pas = 0 (l^ <= 1, where the Millard passive curve is exactly 0).
-7. B04 basal rate and the clamps: OpenSim clamps the per-muscle heat and then adds the
-   whole-body basal rate; our B04 clamps H including H_basal. Where no clamp acts on either
-   side they agree exactly; where clamps act on both sides, E_os = E_ours + H_basal and
-   H_os = H_ours + H_basal exactly. A state where a clamp acts on one side only (the clamped
-   quantity within H_basal of its threshold) would not be comparable; the grid has none, and
-   the test requires that (a grid change that creates one must be looked at).
+7. B04 basal rate and the clamps: both sides clamp the muscle's own heat and add the basal
+   rate afterwards (ours since the lead moved `H_basal` outside the clamps to match OpenSim;
+   before that our clamps included it and E differed by exactly H_basal wherever a clamp
+   acted). The test still counts the states where a clamp acts on one side only: there must
+   be none.
 """
 
 from __future__ import annotations
@@ -454,7 +453,7 @@ def test_b04_matches_opensim_without_clamps(cases):
 
 
 def test_b04_matches_opensim_with_clamps(cases):
-    """Difference 7: with clamps the basal rate sits inside our clamp, outside OpenSim's."""
+    """Difference 7: both sides add the basal rate after the clamps, so no bridge is needed."""
     passive_free = [c for c in cases if c.os["f_pas"] == 0.0]
     rows, keys = [], []
     for floor, no_neg in VARIANTS[1:]:
@@ -467,7 +466,6 @@ def test_b04_matches_opensim_with_clamps(cases):
     failures = []
     for i, (c, floor, no_neg) in enumerate(keys):
         r, r0 = ours[2 * i], ours[2 * i + 1]
-        basal = B04_BASAL * muscle_mass(c.fibre)
         h_os = c.os[("b04", floor, no_neg, False)]
         e_os = c.os[("b04", floor, no_neg, True)]
         h_os0 = c.os[("b04", False, False, False)]
@@ -476,7 +474,7 @@ def test_b04_matches_opensim_with_clamps(cases):
         if ours_acts != os_acts:
             one_sided += 1
             continue  # counted; the assertion below rejects the grid
-        delta = basal if ours_acts else 0.0
+        delta = 0.0
         both += ours_acts
         neither += not ours_acts
         for what, ours_v, os_v in (("H", r["heat"] + delta, h_os), ("E", r["e"] + delta, e_os)):

@@ -276,11 +276,13 @@ impl FromStr for CostModel {
 /// Then `E = H + Wdot_E` and `E_abs = H + |Wdot|` (`E_abs = E` for U10). Both clamps apply
 /// to B04, H06, LW05, U03 and U10; MA97 ignores them. Note that OpenSim differs in more
 /// than these clamps (its property descriptions give both clamps as on by default; its
-/// probes use a whole-body basal rate instead of the seed's `0.0225 m_m` for B04; its B04
-/// activation heat uses a decay function of 1 instead of `phi` in some versions; its U10
-/// takes the fibre speeds from the muscle's maximum contraction velocity and caps the slow
-/// shortening heat at 100 W/kg): a cross-check against OpenSim must configure both sides
-/// to the same variant (spec section 8).
+/// probes use a whole-body basal rate instead of the seed's `0.0225 m_m` for B04 — both
+/// add the basal rate after the clamps; OpenSim 4.6's B04 activation heat uses a decay
+/// function of 1 instead of `phi`, and its work rate uses the active fibre force only;
+/// its U10 takes the fibre speeds from the muscle's maximum contraction velocity with
+/// `v0,slow = Vmax / 2.5` (the thesis's ratio is 2) and caps the slow shortening heat at
+/// 100 W/kg): a cross-check against OpenSim must configure both sides to the same variant
+/// (spec section 8; `docs/validation.md` lists the exact bridges).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MetabolicOptions {
@@ -467,7 +469,9 @@ pub fn b04_length_dependence(l_norm: f64) -> f64 {
 /// **Spec over thesis:** the converted eq. 6.16 reads `0.16 (F_A a) + 0.18 F`, mixing a
 /// dimensionless and a force term; the spec (and OpenSim, which uses
 /// `F_iso = a F_A F0`) multiplies the first term by `F0`. The basal rate is the seed's
-/// `0.0225 m_m`, not OpenSim's whole-body basal rate. While lengthening `H_short < 0`
+/// `0.0225 m_m`, not OpenSim's whole-body basal rate; it is added after the optional
+/// clamps of [`MetabolicOptions`] (which act on `H_act + H_maint + H_short`), as OpenSim
+/// adds its basal rate outside its per-muscle clamps. While lengthening `H_short < 0`
 /// (Bhargava's original sign), so the total heat can be negative there.
 pub fn b04(props: &MuscleProps, state: &MuscleState, opts: &MetabolicOptions) -> Rates {
     let p = B04Params::new(props.fibre);
@@ -485,8 +489,20 @@ pub fn b04(props: &MuscleProps, state: &MuscleState, opts: &MetabolicOptions) ->
     };
     let h_short = -alpha * state.v;
     let h_basal = 0.0225 * m_m;
-    let heat = h_act + h_maint + h_short + h_basal;
-    assemble(heat, state.mechanical_power(), true, false, m_m, opts)
+    // The clamps act on the muscle's own heat; the basal rate is added after them (as
+    // OpenSim adds its basal rate outside the per-muscle clamps).
+    let mut r = assemble(
+        h_act + h_maint + h_short,
+        state.mechanical_power(),
+        true,
+        false,
+        m_m,
+        opts,
+    );
+    r.heat += h_basal;
+    r.e += h_basal;
+    r.e_abs += h_basal;
+    r
 }
 
 // ---------------------------------------------------------------------------------------

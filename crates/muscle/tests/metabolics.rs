@@ -787,15 +787,18 @@ fn heat_floor_and_no_negative_power() {
         heat_floor_1w_per_kg: true,
         no_negative_power: true,
     };
-    // floor: H = max(-2.25583, 1 W/kg * 0.5 kg) = 0.5; E = 0.5 - 14.44; E_abs = 0.5 + 14.44
-    check(b04(&fast(), &s, &floor), &s, 0.5, -13.94, 14.94);
-    // no negative power: H raised to -Wdot = 14.44, E = 0, E_abs = 28.88
-    check(b04(&fast(), &s, &noneg), &s, 14.44, 0.0, 28.88);
-    check(b04(&fast(), &s, &both), &s, 14.44, 0.0, 28.88);
+    // B04's clamps act on the muscle heat H - H_basal = -2.26708 and the basal rate
+    // 0.0225 W/kg * 0.5 kg = 0.01125 W is added afterwards (OpenSim's placement).
+    // floor: H = max(-2.26708, 1 W/kg * 0.5 kg) + 0.01125 = 0.51125; E = H - 14.44
+    check(b04(&fast(), &s, &floor), &s, 0.51125, -13.92875, 14.95125);
+    // no negative power: muscle heat raised to -Wdot = 14.44, then + basal
+    check(b04(&fast(), &s, &noneg), &s, 14.45125, 0.01125, 28.89125);
+    check(b04(&fast(), &s, &both), &s, 14.45125, 0.01125, 28.89125);
     // positive E: untouched by no_negative_power
     let r = b04(&fast(), &short(), &noneg);
     close(r.e, 71.38003998610081);
-    // zero activation: floor lifts every heat model to 0.5 W (U10 E_abs = E = 0.5)
+    // zero activation: floor lifts every heat model to 0.5 W (U10 E_abs = E = 0.5), and
+    // B04 adds its basal rate on top
     let z = zero();
     for m in [
         CostModel::B04,
@@ -805,9 +808,10 @@ fn heat_floor_and_no_negative_power() {
         CostModel::U10,
     ] {
         let r = rates(m, &fast(), &z, &floor);
-        close(r.heat, 0.5);
-        close(r.e, 0.5);
-        close(r.e_abs, 0.5);
+        let h = if m == CostModel::B04 { 0.51125 } else { 0.5 };
+        close(r.heat, h);
+        close(r.e, h);
+        close(r.e_abs, h);
     }
     // U10 while lengthening: the work does not enter E, so no_negative_power has nothing
     // to do (H > 0)
