@@ -13,10 +13,13 @@
 use crate::material::{self, Materials, PointIn, PointOut, V9};
 use crate::mesh::{Mesh, Region};
 use crate::{Error, Result};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, SymbolicCholesky};
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Mat, Side};
+use faer::{Conj, Mat, Par, Side};
 use rayon::prelude::*;
 
 const NONE: usize = usize::MAX;
@@ -137,7 +140,8 @@ pub struct Model {
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     scatter: Vec<Vec<usize>>,
-    sym_llt: Option<SymbolicLlt<usize>>,
+    sym_chol: Option<SymbolicCholesky<usize>>,
+    ldlt_values: Vec<f64>,
     sym_lu: Option<SymbolicLu<usize>>,
     /// Mass matrix on all dofs, CSR (row pointers, columns, values).
     mass: (Vec<usize>, Vec<usize>, Vec<f64>),
@@ -147,6 +151,8 @@ pub struct Model {
     pub volumes: [f64; 2],
     /// Probe: (element, quadrature point) nearest `mesh.centre`.
     pub probe: (usize, usize),
+    /// Solves done by LDL^T and by the LU fallback.
+    pub solves: (usize, usize),
 }
 
 impl Model {
@@ -387,15 +393,19 @@ impl Model {
             col_ptr,
             row_idx,
             scatter,
-            sym_llt: None,
+            sym_chol: None,
+            ldlt_values: Vec::new(),
             sym_lu: None,
             mass: (mrp, mci, mval),
             mass_free,
             volumes,
             probe,
+            solves: (0, 0),
         };
         let sym = model.symbolic();
-        model.sym_llt = SymbolicLlt::try_new(sym, Side::Lower).ok();
+        model.sym_chol =
+            factorize_symbolic_cholesky(sym, Side::Lower, Default::default(), Default::default())
+                .ok();
         Ok(model)
     }
 
@@ -412,6 +422,20 @@ impl Model {
     /// Total reference volume (m^3).
     pub fn volume(&self) -> f64 {
         self.volumes[0] + self.volumes[1]
+    }
+
+    /// Muscle-region quadrature weights (0 in the aponeurosis), flat over (element, point).
+    pub fn qp_weights(&self) -> Vec<f64> {
+        let mut w = Vec::with_capacity(self.nq * self.geo.len());
+        for (g, el) in self.geo.iter().zip(&self.mesh.elements) {
+            let m = if el.region == Region::Muscle {
+                1.0
+            } else {
+                0.0
+            };
+            w.extend(g.w.iter().map(|x| m * x));
+        }
+        w
     }
 
     /// Reference position of quadrature point `q` of element `e`.
@@ -577,14 +601,24 @@ impl Model {
                         }
                     }
                 }
-                for r in 0..nde {
-                    let tr = &t[r];
-                    let krow = &mut ke[r * nde..(r + 1) * nde];
-                    for b in 0..nn {
+                // Node-pair blocks of the upper triangle (A has major symmetry).
+                for a in 0..nn {
+                    for b in a..nn {
                         let d = dn[b];
-                        for k in 0..3 {
-                            krow[3 * b + k] += w
-                                * (tr[3 * k] * d[0] + tr[3 * k + 1] * d[1] + tr[3 * k + 2] * d[2]);
+                        let mut blk = [[0.0; 3]; 3];
+                        for (i, brow) in blk.iter_mut().enumerate() {
+                            let tr = &t[3 * a + i];
+                            for (k, v) in brow.iter_mut().enumerate() {
+                                *v = w
+                                    * (tr[3 * k] * d[0]
+                                        + tr[3 * k + 1] * d[1]
+                                        + tr[3 * k + 2] * d[2]);
+                            }
+                        }
+                        for i in 0..3 {
+                            for k in 0..3 {
+                                ke[(3 * a + i) * nde + 3 * b + k] += blk[i][k];
+                            }
                         }
                     }
                 }
@@ -607,6 +641,15 @@ impl Model {
             }
         }
         if tangent {
+            for a in 0..nn {
+                for b in 0..a {
+                    for i in 0..3 {
+                        for k in 0..3 {
+                            ke[(3 * a + i) * nde + 3 * b + k] = ke[(3 * b + k) * nde + 3 * a + i];
+                        }
+                    }
+                }
+            }
             // H = M^-1 K_JJ M^-1.
             let mut tmp = [[0.0; 4]; 4];
             let mut h = [[0.0; 4]; 4];
@@ -691,17 +734,41 @@ impl Model {
         Ok(parts.into_iter().flatten().collect())
     }
 
-    /// Solve `K x = b` on the free dofs (`k` in the free CSC pattern): sparse Cholesky, with
-    /// sparse LU as the fallback when the matrix is not positive definite.
+    /// Solve `K x = b` on the free dofs (`k` in the free CSC pattern): sparse symmetric
+    /// LDL^T (supernodal, no pivoting: the tangent is symmetric but may be indefinite, e.g.
+    /// under fibre tension), with sparse LU as the fallback when a pivot breaks down.
     pub fn solve(&mut self, k: &[f64], b: &[f64]) -> Result<Vec<f64>> {
         let n = self.free.len();
-        let rhs = Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
+        let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
         let mat = SparseColMatRef::new(sym, k);
-        if let Some(s) = &self.sym_llt {
-            if let Ok(llt) = Llt::try_new_with_symbolic(s.clone(), mat, Side::Lower) {
-                let x = llt.solve(&rhs);
-                return Ok((0..n).map(|i| x[(i, 0)]).collect());
+        if let Some(s) = &self.sym_chol {
+            let par = Par::rayon(0);
+            self.ldlt_values.resize(s.len_val(), 0.0);
+            let req = s
+                .factorize_numeric_ldlt_scratch::<f64>(par, Default::default())
+                .or(s.solve_in_place_scratch::<f64>(1, par));
+            let mut buf = MemBuffer::try_new(req).map_err(|e| Error::Solver(format!("{e:?}")))?;
+            let stack = MemStack::new(&mut buf);
+            let ok = s
+                .factorize_numeric_ldlt(
+                    &mut self.ldlt_values,
+                    mat,
+                    Side::Lower,
+                    LdltRegularization::default(),
+                    par,
+                    stack,
+                    Default::default(),
+                )
+                .is_ok();
+            if ok && self.ldlt_values.iter().all(|v| v.is_finite()) {
+                let ldlt = LdltRef::new(s, &self.ldlt_values);
+                ldlt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), par, stack);
+                if (0..n).all(|i| rhs[(i, 0)].is_finite()) {
+                    self.solves.0 += 1;
+                    return Ok((0..n).map(|i| rhs[(i, 0)]).collect());
+                }
+                rhs = Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
             }
         }
         if self.sym_lu.is_none() {
@@ -713,6 +780,7 @@ impl Model {
             .clone()
             .ok_or_else(|| Error::Solver("no symbolic LU".into()))?;
         let lu = Lu::try_new_with_symbolic(s, mat).map_err(|e| Error::Solver(format!("{e:?}")))?;
+        self.solves.1 += 1;
         let x = lu.solve(&rhs);
         Ok((0..n).map(|i| x[(i, 0)]).collect())
     }

@@ -317,8 +317,17 @@ pub struct PointOut {
 pub fn point(m: &Materials, inp: &PointIn<'_>, tangent: bool) -> PointOut {
     let jk = det_kit(inp.f);
     let i1 = iso_kit(&jk, &i1_kit(inp.f), -2.0 / 3.0);
-    let i4 = iso_kit(&jk, &i4_kit(inp.f, inp.a0), -2.0 / 3.0);
-    let lam = sqrt_kit(&i4);
+    // A zero fibre vector means "no fibres" (used by the base-material verification tests).
+    let has_fibre = inp.a0.iter().any(|&x| x != 0.0);
+    let lam = if has_fibre {
+        sqrt_kit(&iso_kit(&jk, &i4_kit(inp.f, inp.a0), -2.0 / 3.0))
+    } else {
+        Kit {
+            v: 1.0,
+            g: Z9,
+            h: Z99,
+        }
+    };
     let yeoh = match inp.region {
         Region::Muscle => m.muscle,
         Region::Aponeurosis => m.aponeurosis,
@@ -326,6 +335,7 @@ pub fn point(m: &Materials, inp: &PointIn<'_>, tangent: bool) -> PointOut {
     let (psi, d1, d2) = yeoh.eval(i1.v);
     let l = lam.v;
     let (s, ds, psi_fp, s_act) = match inp.region {
+        _ if !has_fibre => (0.0, 0.0, 0.0, 0.0),
         Region::Muscle => {
             let c = &m.curves;
             let fa = c.active_force_length.eval(l);
@@ -368,8 +378,10 @@ pub fn point(m: &Materials, inp: &PointIn<'_>, tangent: bool) -> PointOut {
         dir[i] = f[3 * i] * inp.a0[0] + f[3 * i + 1] * inp.a0[1] + f[3 * i + 2] * inp.a0[2];
     }
     let nd = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
-    for d in dir.iter_mut() {
-        *d /= nd;
+    if nd > 0.0 {
+        for d in dir.iter_mut() {
+            *d /= nd;
+        }
     }
     PointOut {
         p,
@@ -382,6 +394,13 @@ pub fn point(m: &Materials, inp: &PointIn<'_>, tangent: bool) -> PointOut {
         s_active: sig * s_act,
         dir,
     }
+}
+
+/// `det F` only.
+#[inline]
+pub fn det_kit_value(f: &V9) -> f64 {
+    f[0] * (f[4] * f[8] - f[5] * f[7]) - f[1] * (f[3] * f[8] - f[5] * f[6])
+        + f[2] * (f[3] * f[7] - f[4] * f[6])
 }
 
 #[cfg(test)]
@@ -474,11 +493,4 @@ mod tests {
         assert!((o.p[4] + 1.0 / 3.0 * s).abs() < 1e-9 * m.sigma0);
         assert_eq!(o.lambda, 1.0);
     }
-}
-
-/// `det F` only.
-#[inline]
-pub fn det_kit_value(f: &V9) -> f64 {
-    f[0] * (f[4] * f[8] - f[5] * f[7]) - f[1] * (f[3] * f[8] - f[5] * f[6])
-        + f[2] * (f[3] * f[7] - f[4] * f[6])
 }

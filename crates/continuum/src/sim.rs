@@ -19,6 +19,9 @@ use crate::{Error, Result};
 use muscle::activation::Activation;
 use muscle::excitation::SquareWave;
 
+/// A Newton trial state: displacement, free residual, tangent, full force, residual norm.
+type Trial = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, f64);
+
 /// Time integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Scheme {
@@ -104,7 +107,7 @@ pub struct NewtonOptions {
 impl Default for NewtonOptions {
     fn default() -> Self {
         NewtonOptions {
-            rtol: 1e-9,
+            rtol: 1e-8,
             max_iter: 25,
             max_halvings: 8,
         }
@@ -209,6 +212,7 @@ pub struct Simulation {
     psi_act: Vec<f64>,
     s_act: Vec<f64>,
     reaction: Vec<f64>,
+    qp_weight: Vec<f64>,
     account: EnergyAccount,
     /// Records, one per step (plus the initial state).
     pub records: Vec<Record>,
@@ -239,12 +243,14 @@ impl Simulation {
             psi_act: vec![0.0; nqt],
             s_act: vec![0.0; nqt],
             reaction: vec![0.0; ndof],
+            qp_weight: Vec::new(),
             account: EnergyAccount::default(),
             records: Vec::new(),
             newton_total: 0,
             force_scale,
         };
         sim.static_solve(0.0, 0.0, 1)?;
+        sim.qp_weight = sim.model.qp_weights();
         let (rec, lam, s) = sim.observe(0)?;
         sim.lambda = lam;
         sim.s_act = s;
@@ -373,6 +379,9 @@ impl Simulation {
             }
             let mut alpha = 1.0;
             let mut accepted = None;
+            // Best trial so far, taken if no step length satisfies the Armijo condition
+            // (a non-monotone step; the iteration limit still bounds the loop).
+            let mut best: Option<Trial> = None;
             for _ in 0..=self.newton.max_halvings {
                 let mut ut = self.u.clone();
                 for (fi, &d) in self.model.free.iter().enumerate() {
@@ -385,13 +394,16 @@ impl Simulation {
                             accepted = Some((ut, rt, kt, ft, rtn));
                             break;
                         }
+                        if rtn.is_finite() && best.as_ref().map_or(true, |b| rtn < b.4) {
+                            best = Some((ut, rt, kt, ft, rtn));
+                        }
                     }
                     Err(Error::Inverted { .. }) => {}
                     Err(e) => return Err(e),
                 }
                 alpha *= 0.5;
             }
-            match accepted {
+            match accepted.or(best) {
                 Some((ut, rt, kt, ft, rtn)) => {
                     self.u = ut;
                     r = rt;
@@ -457,7 +469,11 @@ impl Simulation {
         }
         let mut mv = vec![0.0; self.v.len()];
         self.model.mass_mul(&self.v, &mut mv);
-        e.kinetic = 0.5 * self.v.iter().zip(&mv).map(|(a, b)| a * b).sum::<f64>();
+        e.kinetic = if matches!(self.scheme, Scheme::QuasiStatic) {
+            0.0
+        } else {
+            0.5 * self.v.iter().zip(&mv).map(|(a, b)| a * b).sum::<f64>()
+        };
         let mesh = &self.model.mesh;
         let force: f64 = mesh.force_dofs.iter().map(|&d| self.reaction[d]).sum();
         let end_x = mesh.rest_length + mesh.force_dofs.first().map_or(0.0, |&d| self.u[d]);
@@ -529,14 +545,17 @@ impl Simulation {
             self.account.be_kinetic_dissipation +=
                 0.5 * dv.iter().zip(&mdv).map(|(a, b)| a * b).sum::<f64>();
         }
-        let (_, lam, s) = self.observe(it)?;
+        let (mut rec, lam, s) = self.observe(it)?;
+        let mut act = 0.0;
         for k in 0..lam.len() {
             self.psi_act[k] +=
                 (theta * s[k] + (1.0 - theta) * self.s_act[k]) * (lam[k] - self.lambda[k]);
+            act += self.psi_act[k] * self.qp_weight[k];
         }
+        rec.energy.muscle_active = act;
+        rec.account = self.account;
         self.lambda = lam;
         self.s_act = s;
-        let (rec, _, _) = self.observe(it)?;
         self.records.push(rec);
         Ok(())
     }
@@ -548,6 +567,16 @@ impl Simulation {
             self.step()?;
         }
         Ok(())
+    }
+
+    /// Current end force: the sum of the reactions at the mesh's force dofs (N).
+    pub fn reaction_force(&self) -> f64 {
+        self.model
+            .mesh
+            .force_dofs
+            .iter()
+            .map(|&d| self.reaction[d])
+            .sum()
     }
 
     /// Muscle + aponeurosis mass (kg).

@@ -1,9 +1,10 @@
 //! Verification tests of the continuum model (issue 8 "must show").
+#![allow(clippy::needless_range_loop)]
 
 use continuum::fem::{Model, StepData};
 use continuum::material::{Materials, Yeoh};
 use continuum::mesh::{Constraint, Geometry, Mesh, Region, Resolution};
-use continuum::sim::{Protocol, Scheme, Simulation};
+use continuum::sim::{CycleResult, Protocol, Scheme, Simulation};
 
 fn quick_model(alpha0: f64, scale: f64, order: usize, level: usize) -> Model {
     let g = Geometry::table_5_2(alpha0, scale);
@@ -63,4 +64,340 @@ fn element_tangent_matches_finite_differences() {
             );
         }
     }
+}
+
+/// Zero activation, no end motion: the pre-equilibrated state stays at rest.
+#[test]
+fn rest_state_stays_at_rest() {
+    for scheme in [Scheme::BackwardEuler, Scheme::AVERAGE_ACCELERATION] {
+        let model = quick_model(20.0, 1.0, 1, 1);
+        let mut p = Protocol::chapter5(0.0, 0.0);
+        p.steps_per_cycle = 20;
+        p.cycles = 1;
+        let mut sim = Simulation::new(model, scheme, p).unwrap();
+        let u0 = sim.u.clone();
+        sim.run().unwrap();
+        let du = sim
+            .u
+            .iter()
+            .zip(&u0)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let vmax = sim.v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let umax = u0.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        println!(
+            "{scheme:?}: prestress displacement {umax:.3e} m, drift {du:.3e} m, v {vmax:.3e} m/s"
+        );
+        assert!(
+            umax > 1e-7,
+            "the fibre prestress must deform the reference state"
+        );
+        assert!(du < 1e-9 * umax.max(1e-6) + 1e-12, "drift {du:.3e}");
+        assert!(vmax < 1e-9, "velocity {vmax:.3e}");
+        let f: Vec<f64> = sim.records.iter().map(|r| r.force).collect();
+        assert!(f
+            .iter()
+            .all(|x| (x - f[0]).abs() < 1e-6 * f[0].abs().max(1.0)));
+    }
+}
+
+/// Smoke: one quick active cycle gives positive net work.
+#[test]
+fn quick_cycle_does_positive_work() {
+    let model = quick_model(20.0, 1.0, 1, 1);
+    let mut p = Protocol::chapter5(0.05, 1.0);
+    p.cycles = 1;
+    let mut sim = Simulation::new(model, Scheme::BackwardEuler, p).unwrap();
+    sim.run().unwrap();
+    let c = sim.cycle(0).unwrap();
+    println!("{c:#?}");
+    for r in sim.records.iter().step_by(5) {
+        println!(
+            "t {:.3} l {:.5} F {:9.3} a {:.3} lam {:.4} pen {:.2} newton {}",
+            r.t, r.length, r.force, r.activation, r.fibre_stretch, r.pennation_deg, r.newton
+        );
+    }
+    assert!(c.work_specific > 0.0);
+}
+
+fn block_sim(
+    order: usize,
+    n: usize,
+    size: f64,
+    region: Region,
+    fibre: [f64; 3],
+    constraints: Vec<Constraint>,
+    mesh: Option<Mesh>,
+) -> Simulation {
+    let mut mesh = mesh.unwrap_or_else(|| Mesh::block([size; 3], [n; 3], order, region, fibre));
+    mesh.constraints = constraints;
+    let model = Model::new(mesh, Materials::default()).unwrap();
+    let mut p = Protocol::chapter5(0.0, 0.0);
+    p.cycles = 0;
+    Simulation::new(model, Scheme::QuasiStatic, p).unwrap()
+}
+
+/// Patch test: a homogeneous deformation imposed on the boundary of a block with distorted
+/// interior nodes (Q1) / a uniform Q2 block is reproduced exactly inside, with fibres.
+#[test]
+fn patch_test_reproduces_homogeneous_deformation() {
+    let f0 = [
+        [1.06, 0.02, -0.01],
+        [0.015, 0.97, 0.03],
+        [-0.02, 0.01, 0.99],
+    ];
+    let size = 0.02;
+    for order in [1, 2] {
+        let mut mesh = Mesh::block([size; 3], [3; 3], order, Region::Muscle, [0.8, 0.0, 0.6]);
+        let on_boundary = |x: &[f64; 3]| {
+            x.iter()
+                .any(|&c| c.abs() < 1e-12 || (c - size).abs() < 1e-12)
+        };
+        if order == 1 {
+            // Distort the interior nodes.
+            for (k, x) in mesh.nodes.iter_mut().enumerate() {
+                if !on_boundary(x) {
+                    let d = 0.12 * size / 3.0;
+                    x[0] += d * ((k % 3) as f64 - 1.0);
+                    x[1] -= 0.7 * d * ((k % 2) as f64 - 0.5);
+                    x[2] += 0.5 * d;
+                }
+            }
+        }
+        let affine = |x: &[f64; 3], i: usize| (0..3).map(|j| f0[i][j] * x[j]).sum::<f64>() - x[i];
+        let mut cons = Vec::new();
+        for (k, x) in mesh.nodes.iter().enumerate() {
+            if on_boundary(x) {
+                for i in 0..3 {
+                    cons.push(Constraint {
+                        dof: 3 * k + i,
+                        base: affine(x, i),
+                        motion: 0.0,
+                    });
+                }
+            }
+        }
+        let nodes = mesh.nodes.clone();
+        let sim = block_sim(
+            order,
+            3,
+            size,
+            Region::Muscle,
+            [0.8, 0.0, 0.6],
+            cons,
+            Some(mesh),
+        );
+        let mut err = 0.0f64;
+        for (k, x) in nodes.iter().enumerate() {
+            for i in 0..3 {
+                err = err.max((sim.u[3 * k + i] - affine(x, i)).abs());
+            }
+        }
+        println!("Q{order} patch test: max nodal error {err:.3e} m");
+        assert!(err < 1e-11, "Q{order}: patch test error {err:.3e} m");
+    }
+}
+
+/// Analytic uniaxial tension of a compressible Yeoh block (three-field energy with
+/// `Psi_vol`): lateral stretch from `tau_yy = 0`, nominal stress `tau_xx / lambda`.
+fn yeoh_uniaxial(y: &Yeoh, sigma0: f64, kappa: f64, lam: f64) -> f64 {
+    let tau = |t: f64| -> (f64, f64) {
+        let j = lam * t * t;
+        let jm = j.powf(-2.0 / 3.0);
+        let i1 = jm * (lam * lam + 2.0 * t * t);
+        let d1 = sigma0 * y.eval(i1).1;
+        let p = 0.5 * kappa * (j - 1.0 / j);
+        (
+            2.0 * d1 * (jm * lam * lam - i1 / 3.0) + j * p,
+            2.0 * d1 * (jm * t * t - i1 / 3.0) + j * p,
+        )
+    };
+    // tau_yy(t) increases with t: bisection.
+    let (mut lo, mut hi) = (0.5 / lam.sqrt(), 1.5 / lam.sqrt());
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if tau(mid).1 > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    tau(0.5 * (lo + hi)).0 / lam
+}
+
+#[test]
+fn uniaxial_yeoh_block_matches_analytic() {
+    let size = 0.01;
+    let mat = Materials::default();
+    for (region, yeoh) in [
+        (Region::Muscle, Yeoh::MUSCLE),
+        (Region::Aponeurosis, Yeoh::APONEUROSIS),
+    ] {
+        for order in [1, 2] {
+            let mesh = Mesh::block([size; 3], [2; 3], order, region, [0.0; 3]);
+            let mut cons = Vec::new();
+            let mut fdofs = Vec::new();
+            for (k, x) in mesh.nodes.iter().enumerate() {
+                for i in 0..3 {
+                    if x[i].abs() < 1e-12 {
+                        cons.push(Constraint {
+                            dof: 3 * k + i,
+                            base: 0.0,
+                            motion: 0.0,
+                        });
+                    }
+                }
+                if (x[0] - size).abs() < 1e-12 {
+                    cons.push(Constraint {
+                        dof: 3 * k,
+                        base: 0.0,
+                        motion: 1.0,
+                    });
+                    fdofs.push(3 * k);
+                }
+            }
+            let mut mesh = mesh;
+            mesh.force_dofs = fdofs.clone();
+            let mut sim = block_sim(order, 2, size, region, [0.0; 3], cons, Some(mesh));
+            for lam in [1.05, 1.1, 1.2] {
+                let steps = 4;
+                let m0 = sim.u[fdofs[0]];
+                for k in 1..=steps {
+                    let m = m0 + ((lam - 1.0) * size - m0) * k as f64 / steps as f64;
+                    sim.static_solve(0.0, m, 1).unwrap();
+                }
+                let f = sim.reaction_force();
+                let exact = yeoh_uniaxial(&yeoh, mat.sigma0, mat.kappa, lam) * size * size;
+                println!("{region:?} Q{order} lambda {lam}: F = {f:.6e} N, analytic {exact:.6e} N");
+                assert!(
+                    (f - exact).abs() < 1e-6 * exact.abs(),
+                    "{region:?} Q{order} lambda {lam}: {f} vs {exact}"
+                );
+            }
+        }
+    }
+}
+
+/// Mesh convergence of the isometric (a = 1, l = l0) end force; Q1-P0 converges towards
+/// the Q2-P1 answer.
+#[test]
+fn end_force_converges_with_mesh_refinement() {
+    let run = |order: usize, level: usize| {
+        let model = quick_model(20.0, 1.0, order, level);
+        let n = model.mesh.n_dofs();
+        let mut sim =
+            Simulation::new(model, Scheme::QuasiStatic, Protocol::chapter5(0.0, 1.0)).unwrap();
+        sim.static_solve(1.0, 0.0, 8).unwrap();
+        (n, sim.reaction_force())
+    };
+    let q2: Vec<(usize, f64)> = (1..=2).map(|l| run(2, l)).collect();
+    let q1: Vec<(usize, f64)> = (1..=3).map(|l| run(1, l)).collect();
+    let best = q2[1].1;
+    for (l, (n, f)) in q2.iter().enumerate() {
+        println!("Q2 level {} ({n} dofs): F = {f:.4} N", l + 1);
+    }
+    for (l, (n, f)) in q1.iter().enumerate() {
+        println!(
+            "Q1 level {} ({n} dofs): F = {f:.4} N ({:+.2} % vs Q2 level 2)",
+            l + 1,
+            100.0 * (f / best - 1.0)
+        );
+    }
+    let e: Vec<f64> = q1.iter().map(|x| (x.1 - best).abs()).collect();
+    assert!(e[1] < e[0] && e[2] < e[1], "Q1 errors must decrease: {e:?}");
+    assert!(
+        (q2[1].1 - q2[0].1).abs() < 0.03 * best.abs(),
+        "Q2 levels 1 and 2 differ: {q2:?}"
+    );
+    assert!(
+        best > 100.0,
+        "isometric force should be hundreds of N: {best}"
+    );
+}
+
+/// Energy balance over a cycle: external work = change in elastic + kinetic + active fibre
+/// energy + numerical dissipation. The dissipation is reported and must vanish as dt -> 0
+/// (second order for average-acceleration Newmark, first order for backward Euler).
+#[test]
+fn energy_balance_over_a_cycle() {
+    for scheme in [Scheme::AVERAGE_ACCELERATION, Scheme::BackwardEuler] {
+        let mut d = Vec::new();
+        for steps in [50, 100, 200] {
+            let model = quick_model(20.0, 2.5, 1, 1);
+            let mut p = Protocol::chapter5(0.05, 1.0);
+            p.cycles = 1;
+            p.steps_per_cycle = steps;
+            let mut sim = Simulation::new(model, scheme, p).unwrap();
+            sim.run().unwrap();
+            let c = sim.cycle(0).unwrap();
+            let de = c.energy_change;
+            println!(
+                "{scheme:?} {steps} steps: W_ext {:.5} J = dU {:.5} + dK {:.2e} + dPsi_act {:.5} + D {:.5} J (BE kinetic part {:.2e}); W = {:.5} J",
+                c.external_work,
+                de.elastic(),
+                de.kinetic,
+                de.muscle_active,
+                c.dissipation,
+                c.be_kinetic_dissipation,
+                c.work
+            );
+            d.push(c.dissipation / c.external_work.abs());
+        }
+        let (r1, r2) = (d[0] / d[1], d[1] / d[2]);
+        println!("{scheme:?}: relative dissipation {d:?}, ratios {r1:.2} {r2:.2}");
+        match scheme {
+            Scheme::BackwardEuler => assert!(r1 > 1.6 && r2 > 1.6, "first order: {d:?}"),
+            // Trapezoidal in the potentials; the fibre rate is a backward difference, so the
+            // observed order lies between 1 and 2. Already < 0.1 % of the work at dt = 0.01 s.
+            _ => assert!(r1 > 1.6 && r2 > 1.6 && d[0].abs() < 1e-3, "Newmark: {d:?}"),
+        }
+    }
+}
+
+/// Without inertia the model is exactly scale invariant in W* and the energy densities.
+#[test]
+fn quasi_static_runs_are_scale_invariant() {
+    let run = |scale: f64| {
+        let model = quick_model(25.0, scale, 1, 1);
+        let mut p = Protocol::chapter5(0.05, 1.0);
+        p.cycles = 1;
+        let mut sim = Simulation::new(model, Scheme::QuasiStatic, p).unwrap();
+        sim.run().unwrap();
+        sim.cycle(0).unwrap()
+    };
+    let (a, b) = (run(1.0), run(3.5));
+    println!("W* {} vs {}", a.work_specific, b.work_specific);
+    assert!((a.work_specific / b.work_specific - 1.0).abs() < 1e-6);
+    let (ea, eb) = (a.mean_energy_density, b.mean_energy_density);
+    for (x, y) in [
+        (ea.muscle_base, eb.muscle_base),
+        (ea.aponeurosis, eb.aponeurosis),
+        (ea.muscle_active, eb.muscle_active),
+    ] {
+        assert!((x / y - 1.0).abs() < 1e-6, "{x} vs {y}");
+    }
+    assert_eq!(a.mean_energy_density.kinetic, 0.0);
+}
+
+/// With inertia, W* falls with scale (the mass effect), on the quick mesh.
+#[test]
+fn dynamic_work_falls_with_scale() {
+    let run = |scale: f64| {
+        let model = quick_model(20.0, scale, 1, 1);
+        let mut p = Protocol::chapter5(0.05, 1.0);
+        p.cycles = 1;
+        let mut sim = Simulation::new(model, Scheme::BackwardEuler, p).unwrap();
+        sim.run().unwrap();
+        sim.cycle(0).unwrap()
+    };
+    let w: Vec<CycleResult> = [1.0, 2.5, 3.5].iter().map(|&s| run(s)).collect();
+    for (s, c) in [1.0, 2.5, 3.5].iter().zip(&w) {
+        println!(
+            "s {s}: W* {:.4} J/kg, mean kinetic density {:.3e} J/m3",
+            c.work_specific, c.mean_energy_density.kinetic
+        );
+    }
+    assert!(w[1].work_specific < w[0].work_specific && w[2].work_specific < w[1].work_specific);
+    assert!(w[1].mean_energy_density.kinetic > w[0].mean_energy_density.kinetic);
+    assert!(w[2].mean_energy_density.kinetic > w[1].mean_energy_density.kinetic);
 }
