@@ -293,4 +293,5 @@ def test_fmpy_cli_fmi_logging_shows_our_message_for_a_bad_input(tmp_path, how, e
     out = subprocess.run(cmd, capture_output=True, text=True)
     text = out.stdout + out.stderr
     assert out.returncode != 0, text
-    assert expected in text, text
+    assert "[ERROR] fmi2SetReal: " + expected in text, text  # our message, via fmpy's logger
+    assert "[FMI] fmi2SetReal(" in text and "-> ERROR" in text, text  # fmpy's call log
