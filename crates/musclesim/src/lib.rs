@@ -15,6 +15,7 @@ pub mod suggest;
 
 pub use error::{Error, Result};
 pub mod cycles;
+pub mod loops;
 pub mod optimize;
 pub mod script;
 pub mod signal;

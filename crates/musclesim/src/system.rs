@@ -138,7 +138,7 @@ impl Default for SystemSpec {
             step: 1e-3,
             tolerance: 1e-10,
             max_iterations: 20,
-            input_order: 1,
+            input_order: 2,
             start_time: 0.0,
             fmu_tolerance: None,
             echo_log: false,

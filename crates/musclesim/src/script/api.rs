@@ -378,6 +378,49 @@ fn register_system(e: &mut Engine, ctx: &Arc<Ctx>) {
             s.step
         )
     });
+    e.register_fn(
+        "muscle_oscillator",
+        |mtu: FmuRef, osc: FmuRef, m: Map| -> RhaiResult<SystemSpec> {
+            check_keys(
+                &m,
+                &[
+                    "preset",
+                    "n_masses",
+                    "scale",
+                    "frequency",
+                    "duty",
+                    "amplitude",
+                    "phase",
+                    "initial_length",
+                    "muscle",
+                ],
+                "muscle_oscillator",
+            )?;
+            let d = crate::loops::MuscleOscillator::chapter3_control(0, 1.0);
+            let n = field_usize(&m, "n_masses", 0)?;
+            let mut muscle_params = Vec::new();
+            if let Some(extra) = m.get("muscle") {
+                let Some(extra) = extra.clone().try_cast::<Map>() else {
+                    return rt("muscle_oscillator: 'muscle' must be a map of muscle parameters");
+                };
+                for (k, v) in &extra {
+                    muscle_params.push((k.to_string(), to_value(v, k)?));
+                }
+            }
+            let spec = crate::loops::MuscleOscillator {
+                preset: field_str(&m, "preset")?.unwrap_or(d.preset),
+                n_masses: i32::try_from(n).or_else(|_| rt("n_masses is too large"))?,
+                scale: field_num(&m, "scale", Some(d.scale))?,
+                frequency: field_num(&m, "frequency", Some(d.frequency))?,
+                duty: field_num(&m, "duty", Some(d.duty))?,
+                amplitude: field_num(&m, "amplitude", Some(d.amplitude))?,
+                phase: field_num(&m, "phase", Some(d.phase))?,
+                initial_length: field_num(&m, "initial_length", Some(d.initial_length))?,
+                muscle_params,
+            };
+            lift(spec.build(&mtu.0, &osc.0))
+        },
+    );
     let c = ctx.clone();
     e.register_fn(
         "initial",
