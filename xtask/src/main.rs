@@ -296,8 +296,10 @@ fn pack_ssps(root: &Path) -> Result<()> {
             .last_modified_time(DateTime::default())
             .unix_permissions(0o644);
         add_dir_recursive(&mut zip, &dir, "", opts)?;
-        zip.add_directory("resources/", opts.unix_permissions(0o755))
-            .map_err(|e| e.to_string())?;
+        if !dir.join("resources").is_dir() {
+            zip.add_directory("resources/", opts.unix_permissions(0o755))
+                .map_err(|e| e.to_string())?;
+        }
         for f in &fmus {
             let p = root.join("dist").join(f);
             let data = fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
