@@ -88,6 +88,60 @@ fn main() {
             }
         }
     }
+    // alpha0 = 20 deg (beta0 = 15.3): e_max = 0.4 and strain 2.5 / 7.5 %.
+    let mut extra = Vec::new();
+    for &(strain, e_max) in &[(0.05, 0.4), (0.025, 1.0), (0.075, 1.0)] {
+        for &scale in &[1.0, 2.5, 3.5] {
+            let r = Run {
+                alpha0: 20.0,
+                scale,
+                strain,
+                e_max,
+            };
+            match simulate(&r, quick, scheme, cycles) {
+                Ok((c, _, _)) => extra.push((strain, e_max, scale, c)),
+                Err(e) => println!("strain {strain} e_max {e_max} s {scale}: FAILED {e}"),
+            }
+        }
+    }
+    for &(strain, e_max) in &[(0.05, 0.4), (0.025, 1.0), (0.05, 1.0), (0.075, 1.0)] {
+        let get = |s: f64| {
+            if e_max == 1.0 && strain == 0.05 {
+                table.iter().find(|x| x.0 == 20.0 && x.1 == s).map(|x| x.2)
+            } else {
+                extra
+                    .iter()
+                    .find(|x| x.0 == strain && x.1 == e_max && x.2 == s)
+                    .map(|x| x.3)
+            }
+        };
+        if let (Some(c1), Some(c2), Some(c3)) = (get(1.0), get(2.5), get(3.5)) {
+            println!(
+                "alpha0 20, strain {:.1} %, e_max {e_max}: W* {:.4} / {:.4} / {:.4} J/kg -> {:+.1} % (s=2.5), {:+.1} % (s=3.5)",
+                100.0 * strain,
+                c1.work_specific,
+                c2.work_specific,
+                c3.work_specific,
+                100.0 * (c2.work_specific / c1.work_specific - 1.0),
+                100.0 * (c3.work_specific / c1.work_specific - 1.0)
+            );
+            for (s, c) in [(1.0, c1), (2.5, c2), (3.5, c3)] {
+                println!(
+                    "    s {s}: a_max,end - a_max,mid = {:+.4} 1/s2, a_min,end - a_min,mid = {:+.4} 1/s2, mean K density {:.3e} J/m3, mean apo {:.1} base {:.1} J/m3, pennation {:.2}-{:.2} deg, stretch {:.3}-{:.3}",
+                    c.amax_end - c.amax_mid,
+                    c.amin_end - c.amin_mid,
+                    c.mean_energy_density.kinetic,
+                    c.mean_energy_density.aponeurosis,
+                    c.mean_energy_density.muscle_base,
+                    c.pennation_range.0,
+                    c.pennation_range.1,
+                    c.stretch_range.0,
+                    c.stretch_range.1
+                );
+            }
+        }
+    }
+    println!("thesis: e_max 0.4 larger relative reduction; strain 2.5/5/7.5 % at s=3.5: -8.3/-17.5/-34.5 %; a_max,mid falls and a_min,mid rises relative to the end with scale and strain");
     let mut red = [0.0; 2];
     let mut n = 0;
     for &alpha0 in &[15.0, 20.0, 25.0, 30.0] {
