@@ -63,8 +63,8 @@ def read_trace(path: Path) -> dict:
 
 def on_grid(trace: dict, h: float) -> dict:
     """The samples of a trace at the communication points k h (first sample per point).
-    musclesim at the committed version accumulates t += h, so after 10^4 steps it can end
-    with an extra step of ~1e-12 s before the stop time; that sliver is dropped here."""
+    musclesim before 235dd63 accumulated t += h and could end a 10^4-step run with an extra
+    step of ~1e-12 s before the stop time; such a sliver is dropped here."""
     k = np.rint(trace["time"] / h)
     assert np.all(np.abs(trace["time"] - k * h) < 1e-9), "a sample off the grid"
     keep = np.append(True, np.diff(k) != 0)
