@@ -2,7 +2,8 @@
 
 - `fmpy.simulate_fmu` runs a Chapter 4 work loop and a Chapter 6 sinusoidal cycle from an
   input table (structured array: time, excitation, mtu_length); musclesim runs the same
-  condition from the same table (tests/python/scenarios/fmpy_*.rhai); the traces of force,
+  condition (tests/python/scenarios/fmpy_*.rhai) with the same mtu_length table and its own
+  square-wave signal for the excitation, switching at the same grid times; the traces of force,
   work, activation, muscle length, CE work and the heat rate, metabolic rate and metabolic
   energy of all six cost models agree to 1e-6 relative (max |diff| / max |value|) at the
   same 1 ms communication points,
@@ -11,8 +12,8 @@
   value after the event at a repeated time), and the FMU follows them with its
   three-point parabola; fmpy 0.3.32's `set_input_derivatives=True` fails inside fmpy; the
   FMU's own input-derivative interface through `FMU2Slave` (exact derivatives of the
-  sinusoid for `mtu_length`: the same work loop to 1e-4 in work; a derivative for `excitation` is
-  refused with a message),
+  sinusoid for `mtu_length`: the same work loop to 1e-4 in work; a derivative for
+  `excitation` is refused with a message),
 - FMU state get/set and serialize/deserialize of the mtu FMU through fmpy's `FMU2Slave`
   continue bit-identically (same instance and a second instance),
 - `fmpy simulate --fmi-logging` prints the FMU's own message for a bad input.
