@@ -439,8 +439,11 @@ pub struct Simulation {
     hist_n: usize,
     /// Per connection: (source slot, destination index into the component's inputs).
     conn_slot: Vec<Slot>,
-    /// Inputs per component: vrs, and connection indices.
-    inputs: Vec<(Vec<u32>, Vec<usize>)>,
+    /// Inputs per component: vrs, and connection indices (shared, so that the step code can
+    /// hold it while calling `&mut self` methods without copying).
+    inputs: Arc<Vec<(Vec<u32>, Vec<usize>)>>,
+    /// Scratch copy of `values` at the start of a macro step.
+    start_buf: Vec<Vec<f64>>,
     /// Whether each component receives input derivatives.
     interp: Vec<bool>,
     /// Running magnitude of every connection value (residual scaling).
@@ -516,7 +519,8 @@ impl Simulation {
             hist_n: 0,
             magnitude: vec![0.0; spec.connections.len()],
             conn_slot,
-            inputs,
+            inputs: Arc::new(inputs),
+            start_buf: Vec::new(),
             interp,
             probes,
             t: spec.start_time,
@@ -595,8 +599,8 @@ impl Simulation {
             .iter()
             .map(|&ci| self.slot_value(self.conn_slot[ci], t0, t1))
             .collect();
-        let vrs = self.inputs[i].0.clone();
-        self.insts[i].set_reals(&vrs, &vals)
+        let inputs = Arc::clone(&self.inputs);
+        self.insts[i].set_reals(&inputs[i].0, &vals)
     }
 
     /// Current simulation time.
@@ -709,12 +713,22 @@ impl Simulation {
                 }
             }
             Algorithm::GaussSeidel => {
-                let start = self.values.clone();
-                for i in 0..self.insts.len() {
-                    self.set_inputs_explicit(i, t0, t1, Some((&start, i)))?;
-                    self.step_one(i, t0, h)?;
-                    self.read(i)?;
+                let mut start = std::mem::take(&mut self.start_buf);
+                start.resize_with(self.values.len(), Vec::new);
+                for (s, v) in start.iter_mut().zip(&self.values) {
+                    s.clear();
+                    s.extend_from_slice(v);
                 }
+                let r = (|| -> Result<()> {
+                    for i in 0..self.insts.len() {
+                        self.set_inputs_explicit(i, t0, t1, Some((&start, i)))?;
+                        self.step_one(i, t0, h)?;
+                        self.read(i)?;
+                    }
+                    Ok(())
+                })();
+                self.start_buf = start;
+                r?;
             }
             Algorithm::Iterative => self.iterative_step(t0, t1)?,
         }
@@ -803,9 +817,10 @@ impl Simulation {
     }
 
     fn apply_inputs(&mut self, i: usize, polys: &[[f64; 3]], zoh_values: &[f64]) -> Result<()> {
-        let vrs = self.inputs[i].0.clone();
+        let inputs = Arc::clone(&self.inputs);
+        let vrs = &inputs[i].0;
         if !self.interp[i] {
-            return self.insts[i].set_reals(&vrs, zoh_values);
+            return self.insts[i].set_reals(vrs, zoh_values);
         }
         // Piecewise-constant sources (square waves, constants) are held: steps end at
         // their switches, so they need no derivatives (and an FMU may hold such an input
@@ -820,7 +835,7 @@ impl Simulation {
                 smooth.push(k);
             }
         }
-        self.insts[i].set_reals(&vrs, &values)?;
+        self.insts[i].set_reals(vrs, &values)?;
         if smooth.is_empty() {
             return Ok(());
         }
@@ -844,10 +859,11 @@ impl Simulation {
         if self.inputs[i].0.is_empty() {
             return Ok(());
         }
-        let conns = self.inputs[i].1.clone();
+        let inputs = Arc::clone(&self.inputs);
+        let conns = &inputs[i].1;
         let mut polys = Vec::with_capacity(conns.len());
         let mut zoh = Vec::with_capacity(conns.len());
-        for &ci in &conns {
+        for &ci in conns {
             let slot = self.conn_slot[ci];
             let stepped = match (gs, slot) {
                 (Some((start, order_i)), Slot::Out { comp, idx }) if comp < order_i => {
@@ -911,10 +927,11 @@ impl Simulation {
             }
             let mut change: f64 = 0.0;
             for i in 0..n {
-                let conns = self.inputs[i].1.clone();
+                let inputs = Arc::clone(&self.inputs);
+                let conns = &inputs[i].1;
                 let mut polys = Vec::with_capacity(conns.len());
                 let mut zoh = Vec::with_capacity(conns.len());
-                for &ci in &conns {
+                for &ci in conns {
                     match self.conn_slot[ci] {
                         Slot::Out { comp, idx } => {
                             let y0 = start[comp][idx];

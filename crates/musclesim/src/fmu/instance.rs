@@ -430,7 +430,7 @@ impl Instance {
             ))
         })?;
         let n = vrs.len().min(values.len());
-        let orders = vec![order as c_int; n];
+        let orders: smallvec_orders::Orders = smallvec_orders::Orders::new(order as c_int, n);
         // SAFETY: arrays of length n.
         let s = unsafe { f(self.c, vrs.as_ptr(), n, orders.as_ptr(), values.as_ptr()) };
         self.check(s, || "fmi2SetRealInputDerivatives".into())
@@ -452,7 +452,7 @@ impl Instance {
             ))
         })?;
         let n = vrs.len().min(out.len());
-        let orders = vec![order as c_int; n];
+        let orders: smallvec_orders::Orders = smallvec_orders::Orders::new(order as c_int, n);
         // SAFETY: arrays of length n.
         let s = unsafe { f(self.c, vrs.as_ptr(), n, orders.as_ptr(), out.as_mut_ptr()) };
         self.check(s, || "fmi2GetRealOutputDerivatives".into())
@@ -560,6 +560,32 @@ impl Drop for Instance {
         unsafe { (self.fmu.api.fmi2FreeInstance)(self.c) };
         self.c = std::ptr::null_mut();
         let _ = &self.env;
+    }
+}
+
+mod smallvec_orders {
+    //! The `order` array of the derivative calls without a heap allocation for small calls.
+    use std::ffi::c_int;
+
+    pub enum Orders {
+        Stack([c_int; 16]),
+        Heap(Vec<c_int>),
+    }
+
+    impl Orders {
+        pub fn new(order: c_int, n: usize) -> Orders {
+            if n <= 16 {
+                Orders::Stack([order; 16])
+            } else {
+                Orders::Heap(vec![order; n])
+            }
+        }
+        pub fn as_ptr(&self) -> *const c_int {
+            match self {
+                Orders::Stack(a) => a.as_ptr(),
+                Orders::Heap(v) => v.as_ptr(),
+            }
+        }
     }
 }
 
