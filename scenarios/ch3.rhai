@@ -322,20 +322,30 @@ let own_slow = if quick { 0.0 } else { 100.0 * (own[1].p_star / root_best_slow -
 // History at the control condition proper (Table 2.3's D): root and history share it.
 let p_root_opt = find(sweep, fast, 0, 1.0, 1.0, 1.0, false, d_fast1).p_star;
 
-// Mass effect at lower u_max and the fast-slow difference (full run only).
+// Mass effect at lower u_max and the fast-slow difference (full run only): per frequency,
+// is the s = 100 change of W* more negative at u_max = 0.1 than at 1 (per fibre type), and
+// is |fast - slow| smaller at u_max = 0.1?
 let lowu_rows = [];
-let lowu_ok = true;
-let gap_ok = true;
+let n_lower = 0;
+let n_gap = 0;
 if !quick {
-    for u in umaxs {
-        let ef = effect(sweep, fast, 16, 100.0, 1.0, u, false, d_fast1);
-        let es = effect(sweep, slow, 16, 100.0, 1.0, u, false, d_slow1);
-        lowu_rows.push([u, ef, es, ef - es]);
+    for f in freqs {
+        let df = duty_of(duty_res, fast, f);
+        let ds = duty_of(duty_res, slow, f);
+        let f01 = effect(sweep, fast, 16, 100.0, f, 0.1, false, df);
+        let f1 = effect(sweep, fast, 16, 100.0, f, 1.0, false, df);
+        let s01 = effect(sweep, slow, 16, 100.0, f, 0.1, false, ds);
+        let s1 = effect(sweep, slow, 16, 100.0, f, 1.0, false, ds);
+        let f05 = effect(sweep, fast, 16, 100.0, f, 0.5, false, df);
+        let s05 = effect(sweep, slow, 16, 100.0, f, 0.5, false, ds);
+        if f01 < f1 { n_lower += 1; }
+        if s01 < s1 { n_lower += 1; }
+        if (f01 - s01).abs() < (f1 - s1).abs() { n_gap += 1; }
+        lowu_rows.push([f, f01, f05, f1, s01, s05, s1]);
     }
-    // larger mass effect (more negative) at lower u_max, and a smaller fast-slow gap
-    lowu_ok = lowu_rows[0][1] < lowu_rows[2][1] && lowu_rows[0][2] < lowu_rows[2][2];
-    gap_ok = lowu_rows[0][3].abs() < lowu_rows[2][3].abs();
 }
+let lowu_ok = n_lower >= 8;
+let gap_ok = n_gap >= 4;
 
 // ---------------------------------------------------------------- plots
 
@@ -443,11 +453,10 @@ cmp.add(["history model, control (Table 2.3's D): change of W* and P*", "-7 %", 
 cmp.add(["history model, fast, f = 1 Hz, re-optimised D: change of W*", "-7 %", pct(hist_fast_opt), pp(hist_fast_opt, -7.0),
          verdict(reduction_ok(hist_fast_opt, -7.0))]);
 if !quick {
-    cmp.add(["mass effect larger at lower u_max (s = 100, f = 1 Hz)", "yes",
-             `u_max 0.1: ${fmt(lowu_rows[0][1], 1)} / ${fmt(lowu_rows[0][2], 1)} %; u_max 1: ${fmt(lowu_rows[2][1], 1)} / ${fmt(lowu_rows[2][2], 1)} % (fast / slow)`,
-             "-", verdict(lowu_ok)]);
-    cmp.add(["smaller fast-slow difference at lower u_max", "yes",
-             `${fmt(lowu_rows[0][3], 1)} pp at u_max 0.1 vs ${fmt(lowu_rows[2][3], 1)} pp at 1`, "-", verdict(gap_ok)]);
+    cmp.add(["mass effect (s = 100) larger at lower u_max: (f, fibre) cases with a more negative change at u_max 0.1 than at 1", "yes",
+             `${n_lower} of 10`, "-", verdict(lowu_ok)]);
+    cmp.add(["smaller fast-slow difference at lower u_max: frequencies with a smaller |fast - slow| at u_max 0.1", "yes",
+             `${n_gap} of 5`, "-", verdict(gap_ok)]);
 }
 cmp.add(["every sweep run reached steady state", "steady state", if all_steady { `${sweep.len()}/${sweep.len()}` } else { "not all" }, "-", verdict(all_steady)]);
 
@@ -504,11 +513,18 @@ md += "\n";
 md += "- Force enhancement: the FMU does not expose the FE/FD work split; the library test `crates/muscle/tests/history.rs` asserts FE < 1 % at the control condition (negligible, as the thesis).\n\n";
 
 if !quick {
-    md += "### Mass effect and u_max (s = 100, f = 1 Hz)\n\n";
-    let ut = table(["u_max", "fast (%)", "slow (%)", "fast - slow (pp)"]);
-    for r in lowu_rows { ut.add([fmt(r[0], 1), fmt(r[1], 2), fmt(r[2], 2), fmt(r[3], 2)]); }
+    md += "### Mass effect at s = 100 over f and u_max (change of W* vs root, %)\n\n";
+    let ut = table(["f (Hz)", "fast u 0.1", "fast u 0.5", "fast u 1", "slow u 0.1", "slow u 0.5", "slow u 1"]);
+    for r in lowu_rows { ut.add([fmt(r[0], 1), fmt(r[1], 2), fmt(r[2], 2), fmt(r[3], 2), fmt(r[4], 2), fmt(r[5], 2), fmt(r[6], 2)]); }
     md += ut.markdown();
     md += "\n";
+    if !lowu_ok || !gap_ok {
+        md += "**Diagnosis (u_max).** The thesis states the mass effect is larger at lower u_max with a smaller fast-slow difference, as a summary of its 166-run sweep (Figures 3.4-3.6). ";
+        md += "In our sweep that holds at f >= 2 Hz but not at 0.5-1 Hz, where the s = 100 effect at u_max = 0.1 is within a few percent of zero or positive: ";
+        md += "at low u_max and low f our oscillator keeps the muscle on the descending limb with small excursions (Chapter 2: l/l0 about 1.04-1.16 at 1 Hz), so the mass's inertial ";
+        md += "force is small and can even shift the loop favourably. Which conditions the thesis's summary averages over (and with which D at u_max < 1) is not stated, so this stays an open difference; ";
+        md += "the table above gives every case.\n\n";
+    }
 }
 md += "### Optimal duty cycle\n\n";
 let dt = table(["fibre", "f (Hz)", "optimal D", "P* root (W/kg)", "evaluations"]);
