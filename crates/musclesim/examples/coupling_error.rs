@@ -2,7 +2,9 @@
 //! monolithic solution at the Chapter 3 control condition, for Jacobi, Gauss-Seidel and the
 //! iterative scheme over macro steps. Prints the Markdown table of `docs/master.md`.
 //!
-//! `cargo xtask dist && cargo run --release -p musclesim --example coupling_error`
+//! `cargo xtask dist && cargo run --release -p musclesim --example coupling_error [-- N...]`
+//! (N: point masses, default 0 and 16; `SCALE=100` for the scale, `ORDERS=0,1,2` for the
+//! input derivative orders, default 2).
 
 use std::path::Path;
 
@@ -18,9 +20,10 @@ use musclesim::loops::MuscleOscillator;
 use musclesim::system::Algorithm;
 use rayon::prelude::*;
 
-fn reference(n: usize) -> muscle::Result<f64> {
+fn reference(n: usize, scale: f64) -> muscle::Result<f64> {
     let mut p = MuscleParams::preset("fibre_bundle_fast")?;
     p.n_masses = n;
+    p.scale = scale;
     let load = OscillatorParams::default().load(&p);
     let chain = Chain::new(p, EndCondition::Load(load), None)?;
     let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
@@ -50,15 +53,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter_map(|a| a.parse().ok())
         .collect();
     let ns = if ns.is_empty() { vec![0, 16] } else { ns };
+    let scale: f64 = std::env::var("SCALE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0);
     let orders: Vec<u32> = std::env::var("ORDERS")
         .ok()
         .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
         .unwrap_or_else(|| vec![2]);
     for n in ns {
         let t = std::time::Instant::now();
-        let p_ref = reference(n as usize)?;
+        let p_ref = reference(n as usize, scale)?;
         println!(
-            "\nN = {n}: monolithic P* = {p_ref:.6} W/kg ({:.2} s)\n",
+            "\nN = {n}, s = {scale}: monolithic P* = {p_ref:.6} W/kg ({:.2} s)\n",
             t.elapsed().as_secs_f64()
         );
         for &order in &orders {
@@ -72,7 +79,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let results: Vec<Result<(f64, f64), String>> = jobs
                 .par_iter()
                 .map(|&(h, alg)| {
-                    let mut spec = MuscleOscillator::chapter3_control(n, 1.0)
+                    let mut spec = MuscleOscillator::chapter3_control(n, scale)
                         .build(&mtu, &osc)
                         .map_err(|e| e.to_string())?;
                     spec.algorithm = alg;
