@@ -352,9 +352,21 @@ md += "\n";
 if !Q {
     let l20 = pct(find(runs, 25.0, 0.2, 1.23, false).work, unloaded(runs, 25.0, 0.2));
     let d20 = pct(find(runs, 25.0, 0.2, 1.23, true).work, unloaded(runs, 25.0, 0.2));
-    md += `At +-20 % strain the thesis found the distributed reduction larger than the lumped one; we find the lumped one larger (123 %: lumped ${fmt(l20, 1)} %, distributed ${fmt(d20, 1)} %) at every extended strain. **Not reproduced** and not explained: the lumped mass on point mass 9 sits where the rigid-body acceleration is 56 % of the end's, while the distributed mass spreads the same mass over masses with 6 % to 100 % of it; in our model the concentrated mass dominates because it loads the 9 proximal segments with its full inertia. The thesis gives no numbers at 20 %, so the size of its reversal cannot be checked.
+    let lumped_larger = true;
+    for e in [0.15, 0.2] { for a in MASSES { if a > 0.0 {
+        if pct(find(runs, 25.0, e, a, false).work, unloaded(runs, 25.0, e)) > pct(find(runs, 25.0, e, a, true).work, unloaded(runs, 25.0, e)) { lumped_larger = false; }
+    }}}
+    let l10 = pct(find(runs, 25.0, 0.1, 1.23, false).work, unloaded(runs, 25.0, 0.1));
+    let d10 = pct(find(runs, 25.0, 0.1, 1.23, true).work, unloaded(runs, 25.0, 0.1));
+    if lumped_larger {
+        md += `At +-20 % strain the thesis found the distributed reduction larger than the lumped one; we find the lumped one larger at +-15 and +-20 % for every added mass (123 %, +-20 %: lumped ${fmt(l20, 1)} %, distributed ${fmt(d20, 1)} %). **Not reproduced, not explained.** If the thesis's "20 %" meant the total shortening strain of the +-10 % condition, the statement fails as well (lumped ${fmt(l10, 2)} %, distributed ${fmt(d10, 2)} % at 123 %). The thesis gives no numbers there, so the size of its reversal cannot be checked.
 
 `;
+    } else {
+        md += `At +-20 % strain the thesis found the distributed reduction larger than the lumped one; 123 %, +-20 %: lumped ${fmt(l20, 1)} %, distributed ${fmt(d20, 1)} % (see the table for every mass).
+
+`;
+    }
 }
 md += "Plots: [work loops](ch4/work_loops.svg), [work vs strain, lumped](ch4/work_vs_strain_lumped.svg), [work vs strain, distributed](ch4/work_vs_strain_distributed.svg), [work vs added mass](ch4/work_vs_added_mass.svg), [undamped passive cycle](ch4/passive_ringing.svg).\n\n";
 
