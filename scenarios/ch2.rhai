@@ -269,8 +269,9 @@ let grid_seconds = now_seconds() - t_start;
 // ---------------------------------------------------------------- Table 2.3 optimisation
 
 // Maximise P* (fast fibres, u_max = 1, f = 1 Hz, root scale) over c1, c2, c3, f_d, D by
-// differential evolution (seeded). Bounds bracket Table 2.3 widely.
-let bounds = [[0.5, 2.0], [0.2, 2.0], [1.1, 1.6], [0.4, 2.0], [0.2, 0.8]];
+// differential evolution (seeded). Bounds bracket Table 2.3 widely; c3 spans the physical
+// range of the spring's unloaded length x0 = c3 l0, from l0 to l_tot = 2 l0.
+let bounds = [[0.5, 2.0], [0.2, 2.0], [1.0, 2.0], [0.4, 2.0], [0.2, 0.8]];
 let bound_names = ["c1", "c2", "c3", "f_d", "D"];
 let de_opts = if quick() {
     #{ population: 10, generations: 4, seed: 23, maximize: true }
@@ -391,8 +392,12 @@ if gain <= 2.0 {
     md += "Moving one parameter at a time from Table 2.3 to the optimum found shows where the gain comes from:\n\n";
     md += sens.markdown();
     md += "\n";
+    let k_best = argmax(one_p);
+    md += `The largest single contribution is ${bound_names[k_best]} (${fmt(t23v[k_best], 4)} -> ${fmt(x[k_best], 4)}: ${fmt(100.0 * (one_p[k_best] / ctl.p_star - 1.0), 1)} %). `;
     if at_bound.len() > 0 {
-        md += `At a bound of the search: ${at_bound}. `;
+        let names = "";
+        for nm in at_bound { if names != "" { names += ", "; } names += nm; }
+        md += `At a bound of the search: ${names}. `;
     }
     md += "The thesis's optimisation ran on its own reading of the oscillator (eqs. 2.1, 2.18, 2.23 are garbled; spec section 4 chooses ";
     md += "x0 = c3 l0 with l_tot = 2 l0 and critical damping). A different rest-length or damping convention moves the optimum mostly in ";
