@@ -317,7 +317,7 @@ md += `Added mass lumped on point mass 9 of 16 (56 % of the length) or spread ov
 md += if Q { " (quick variant: the thesis's conditions only).\n\n" } else { " (the thesis's conditions extended to +-20 % and 400 %).\n\n" };
 md += "Every work value is the change of the FMU's cumulative `work` output over one steady-state cycle (work per cycle changing by less than 1e-5 from the previous cycle).\n\n";
 
-md += "### Simulated mass and strain effects\n\n";
+md += "### Comparison with the thesis (simulations and the measured data's statistics)\n\n";
 md += "| quantity | thesis | ours | difference | verdict |\n|---|---|---|---|---|\n";
 let s1_verdict = if s1_max < 1.0 { "match" } else { "**mismatch**" };
 md += `| s = 1: largest mass effect on work, any strain and added mass (%) | < 1 | ${sci(s1_max, 2)} | - | ${s1_verdict} |
@@ -330,8 +330,13 @@ md += row("s = 25, lumped: work relative to unloaded, 7.5 % vs 5 % strain (point
 md += row("s = 25, lumped: work relative to unloaded, 10 % vs 5 % strain (points)", -3.6, se10, 2) + "\n";
 let ring_verdict = if !pu.steady && pd.steady { "match" } else { "**mismatch**" };
 md += `| passive cycles without damping ring (no steady state) | yes | ${if pu.steady { "no" } else { "yes" }}: s = 25, d = 0: no steady state in ${pu.cycles} cycles, work per cycle ${sci(amin(pu.history), 2)} .. ${sci(amax(pu.history), 2)} J, point mass 9 peaks at ${fmt(pu.ringing, 0)}x its rigid-body acceleration (s = 1: ${fmt(pfind(pruns, 1.0, 0.0, 0.0).ringing, 1)}x); with d = 0.08 steady in ${pd.cycles} cycles | - | ${ring_verdict} |
-
 `;
+for r in stats {
+    let d = r.decimals;
+    md += `| measured data (Table 4.2), ${r.model}: ${r.quantity} (${r.source}) | ${fmt(r.thesis, d)} | ${fmt(r.ours, d)} (${fmt(r.ours, d + 3)}) | ${fmt(r.ours - r.thesis, d + 1)} | ${if r.matches { "match" } else { "**mismatch**" }} |
+`;
+}
+md += "\n";
 md += "Mean work change = mean over the thesis's three strains (+-5, 7.5, 10 %) of the change relative to the unloaded run at the same strain. The strain effect is the mean over 85 and 123 % added mass of (work relative to unloaded at the strain) minus (the same at 5 %), in percentage points. ";
 md += "Tolerance (spec section 9): same sign and within max(2 points, 30 % of the thesis value).\n\n";
 
@@ -396,14 +401,8 @@ md += `Passive cycles (+-10 %): with d = 0.08 the work per cycle is ${sci(pd.wor
 `;
 
 md += "### Statistics of section 4.2.4, re-derived from Table 4.2\n\n";
-md += "Random-intercept linear mixed model (subject = rat), mass and strain categorical fixed effects, maximum likelihood by the exact profile likelihood in sigma_b^2/sigma^2 (`musclestats`, see `docs/statistics.md`); main effects by Wald chi-square, pairwise by Wald z with Holm's adjustment. A number matches when ours rounds to the reported value at the reported precision.\n\n";
-md += "| quantity | thesis | ours | difference | verdict |\n|---|---|---|---|---|\n";
-for r in stats {
-    let d = r.decimals;
-    md += `| ${r.model}: ${r.quantity} (${r.source}) | ${fmt(r.thesis, d)} | ${fmt(r.ours, d)} (${fmt(r.ours, d + 3)}) | ${fmt(r.ours - r.thesis, d + 1)} | ${if r.matches { "match" } else { "**mismatch**" }} |
-`;
-}
-md += "\n";
+md += "Random-intercept linear mixed model (subject = rat), mass and strain categorical fixed effects, maximum likelihood by the exact profile likelihood in sigma_b^2/sigma^2 (`musclestats`, see `docs/statistics.md`); main effects by Wald chi-square, pairwise by Wald z with Holm's adjustment. A number matches when ours rounds to the reported value at the reported precision; the results are the \"measured data\" rows of the first table.\n\n";
+
 
 md += "### Assumptions that affect the numbers\n\n";
 md += "- Table 4.1 gives m_m and F0; the preset's geometry (A = m_m / (rho L0), sigma0 = F0 / A, aspect ratio 9.77) reproduces both exactly. Scaling to s = 25 scales L0 by s, F0 by s^2 and m_m by s^3 (spec section 4); added mass is the same fraction of the scaled m_m.\n";
