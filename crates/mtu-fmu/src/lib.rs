@@ -194,6 +194,11 @@ pub const METABOLIC_QUANTITIES: [(&str, &str, &str); 5] = [
 /// Version of this crate's serialized payload (inside the glue's envelope).
 pub const PAYLOAD_VERSION: u8 = 1;
 
+/// Longest communication step accepted (s); a longer one returns fmi2Discard before the
+/// model changes. The integrator needs at least `h / h_max` (`h_max` = 0.05 s) internal
+/// steps, in practice about 1.3 per millisecond in the Chapter 4 condition.
+pub const MAX_STEP: f64 = 3600.0;
+
 /// The preset whose values are the declared start values.
 pub const DEFAULT_PRESET: &str = "rat_plantaris";
 
@@ -505,6 +510,13 @@ impl MtuFmu {
         let Some(sim) = self.sim.as_mut() else {
             return Err(ModelError::error("the model is not initialized"));
         };
+        if h > MAX_STEP {
+            // Checked before anything changes, so the model is still at t (Discard semantics).
+            return Err(ModelError::Discard(format!(
+                "communication step {h} s exceeds {MAX_STEP} s: the stiff integrator (at most {} s per internal step) cannot cover it in reasonable time; use smaller steps",
+                self.config.as_ref().map_or(0.05, |c| c.tol.h_max)
+            )));
+        }
         self.cache = Cache::default();
         sim.set_excitation(self.excitation).map_err(lib_err)?;
         self.input.commit(t);

@@ -5,7 +5,7 @@ use std::ffi::{c_int, CStr, CString};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use fmi2_testkit::{Fmu, LogRecord, Slave, Vr, ERROR, FATAL, OK};
+use fmi2_testkit::{Fmu, LogRecord, Slave, Vr, DISCARD, ERROR, FATAL, OK};
 use mtu_fmu::input::{hermite, InputTrack};
 use mtu_fmu::{vr, MtuFmu};
 use muscle::chain::{Chain, EndCondition, Motion};
@@ -895,6 +895,19 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
         assert_eq!(s.exit_init(), OK);
         assert_eq!(s.do_step(0.0, H), OK, "{what}: usable after reset");
     }
+    // a step too long to integrate is discarded before anything changes
+    let s = started(&[]);
+    assert_eq!(s.set_debug_logging(true, &[]), OK);
+    let before = outputs(&s);
+    assert_eq!(s.do_step(0.0, 1e300), DISCARD);
+    let logs = s.take_logs();
+    assert!(
+        logs.iter().any(|r| r.message.contains("exceeds 3600 s")),
+        "{logs:?}"
+    );
+    assert_eq!(outputs(&s), before);
+    assert_eq!(s.last_successful_time(), (OK, 0.0));
+    assert_eq!(s.reset(), OK);
     // DoStep before initialization: illegal call sequence, state unchanged, usable afterwards
     let s = new_slave("early");
     assert_eq!(s.do_step(0.0, H), ERROR);
@@ -941,7 +954,26 @@ impl Rng {
     fn unit(&mut self) -> f64 {
         (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
+    /// A value for `vr`: two times in three a plausible one (near the start value, inside
+    /// [min, max]), else anything (NaN, inf, out of range).
+    fn value_for(&mut self, vr: u32) -> f64 {
+        if self.below(3) == 0 {
+            return self.f64();
+        }
+        let all = <MtuFmu as fmi2_slave::Model>::variables();
+        let Some(v) = all.iter().find(|v| v.vr == vr) else {
+            return self.f64();
+        };
+        let x = match v.start {
+            Some(fmi2_slave::Value::Real(s)) => s * (0.8 + 0.4 * self.unit()),
+            _ => self.unit(),
+        };
+        x.clamp(v.min.unwrap_or(f64::MIN), v.max.unwrap_or(f64::MAX))
+    }
     fn vr(&mut self) -> u32 {
+        if self.below(3) == 0 {
+            return [vr::EXCITATION, vr::MTU_LENGTH][self.below(2) as usize];
+        }
         if self.below(6) == 0 {
             return self.next() as u32;
         }
@@ -958,6 +990,10 @@ fn random_call_sequences_never_crash() {
     let mut states: Vec<fmi2_testkit::FmuState> = Vec::new();
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     let mut counts = [0usize; 5];
+    let mut steps_ok = 0usize;
+    // status of the last call per instance; FRESH: just instantiated or reset
+    const FRESH: i32 = -1;
+    let mut last: Vec<i32> = Vec::new();
     let calls = 6000;
     for _ in 0..calls {
         if slaves.is_empty() || (slaves.len() < 3 && rng.below(60) == 0) {
@@ -965,12 +1001,22 @@ fn random_call_sequences_never_crash() {
             // keep the muscles small so that the sequence is fast
             set_integer(&s, vr::N_MASSES, rng.below(4) as i32);
             slaves.push(s);
+            last.push(FRESH);
             continue;
         }
         let i = rng.below(slaves.len() as u64) as usize;
         let s = &slaves[i];
         s.take_logs();
-        let status = match rng.below(32) {
+        // like a master: after an error often reset, after a reset often initialize
+        let op = if last[i] == ERROR && rng.below(2) == 0 {
+            17
+        } else if last[i] == FRESH && rng.below(2) == 0 {
+            32
+        } else {
+            rng.below(40)
+        };
+        let started_at = std::time::Instant::now();
+        let status = match op {
             0 => s.setup(
                 rng.f64(),
                 if rng.below(2) == 0 {
@@ -981,7 +1027,7 @@ fn random_call_sequences_never_crash() {
             ),
             1 | 2 => s.enter_init(),
             3 | 4 => s.exit_init(),
-            5..=9 => {
+            5..=9 | 36..=39 => {
                 let (_, t) = s.last_successful_time();
                 let t = if rng.below(5) == 0 { rng.f64() } else { t };
                 let h = if rng.below(5) == 0 {
@@ -989,7 +1035,9 @@ fn random_call_sequences_never_crash() {
                 } else {
                     1e-3 * (1 + rng.below(20)) as f64
                 };
-                s.do_step(t, h)
+                let st = s.do_step(t, h);
+                steps_ok += usize::from(st == OK);
+                st
             }
             10 | 11 => {
                 let n = rng.below(4) as usize;
@@ -999,7 +1047,7 @@ fn random_call_sequences_never_crash() {
             12..=14 => {
                 let n = rng.below(3) as usize;
                 let vrs: Vec<u32> = (0..n).map(|_| rng.vr()).collect();
-                let vals: Vec<f64> = (0..n).map(|_| rng.f64()).collect();
+                let vals: Vec<f64> = vrs.iter().map(|&r| rng.value_for(r)).collect();
                 s.set_real(&vrs, &vals)
             }
             15 => s.set_boolean(&[rng.vr()], &[rng.below(3) as i32 - 1]),
@@ -1073,14 +1121,29 @@ fn random_call_sequences_never_crash() {
             }
             31 if slaves.len() > 1 && rng.below(20) == 0 => {
                 let mut gone = slaves.swap_remove(i);
+                last.swap_remove(i);
                 gone.free();
                 continue;
+            }
+            32..=35 => {
+                // the whole initialization sequence at once
+                let a = s.setup(0.0, None);
+                let b = s.enter_init();
+                let c = s.exit_init();
+                a.max(b).max(c)
             }
             _ => continue,
         };
         assert!((OK..=FATAL).contains(&status), "status {status}");
         assert_ne!(status, FATAL, "a fatal status means a panic or corruption");
         counts[status as usize] += 1;
+        last[i] = if op == 17 && status == OK {
+            FRESH
+        } else {
+            status
+        };
+        let took = started_at.elapsed().as_secs_f64();
+        assert!(took < 30.0, "call {op} took {took} s");
         if status == ERROR {
             if let Some(s) = slaves.get(i) {
                 let logs = s.take_logs();
@@ -1095,7 +1158,8 @@ fn random_call_sequences_never_crash() {
     for mut p in states {
         assert_eq!(slaves[0].free_state(&mut p), OK);
     }
-    eprintln!("status counts [OK, Warning, Discard, Error, Fatal]: {counts:?}");
+    eprintln!("status counts [OK, Warning, Discard, Error, Fatal]: {counts:?}; {steps_ok} successful DoSteps");
+    assert!(steps_ok > 200, "{steps_ok} successful steps");
     assert!(
         counts[OK as usize] > 500 && counts[ERROR as usize] > 100,
         "{counts:?}"
