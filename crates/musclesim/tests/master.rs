@@ -276,3 +276,29 @@ fn the_three_schemes_converge_on_a_coupled_loop() {
     );
     assert_eq!(errs[0].2, 0);
 }
+
+#[test]
+fn concurrent_first_loads_of_one_fmu_share_the_cache_safely() {
+    // A fresh cache directory: eight threads unpack the same archive at the same time.
+    let cache = scratch("cache-race");
+    let fmu = dahlquist_fmu();
+    let handles: Vec<_> = (0..8)
+        .map(|_| {
+            let (p, c) = (fmu.clone(), cache.clone());
+            std::thread::spawn(move || musclesim::fmu::archive::unpack_in(&p, &c))
+        })
+        .collect();
+    let dirs: Vec<_> = handles
+        .into_iter()
+        .map(|h| h.join().unwrap().unwrap())
+        .collect();
+    assert!(dirs.iter().all(|d| d == &dirs[0]), "{dirs:?}");
+    assert!(dirs[0].starts_with(&cache));
+    assert!(dirs[0].join("binaries/linux64/dahlquist.so").is_file());
+    let leftovers: Vec<_> = std::fs::read_dir(&cache)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary directories left behind");
+}

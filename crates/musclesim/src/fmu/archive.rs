@@ -27,8 +27,15 @@ pub fn cache_root() -> PathBuf {
         .unwrap_or_else(|| std::env::temp_dir().join("musclesim-cache"))
 }
 
-/// Unpack `fmu` (once) and return the directory that holds `modelDescription.xml`.
+/// Unpack `fmu` (once) into [`cache_root`] and return the directory that holds
+/// `modelDescription.xml`.
 pub fn unpack(fmu: &Path) -> Result<PathBuf> {
+    unpack_in(fmu, &cache_root())
+}
+
+/// Unpack `fmu` (once) below `root` and return the directory that holds
+/// `modelDescription.xml`.
+pub fn unpack_in(fmu: &Path, root: &Path) -> Result<PathBuf> {
     let bytes = std::fs::read(fmu).map_err(|e| {
         if e.kind() == std::io::ErrorKind::NotFound {
             Error::MissingFmu(fmu.to_owned())
@@ -41,7 +48,7 @@ pub fn unpack(fmu: &Path) -> Result<PathBuf> {
         .and_then(|s| s.to_str())
         .unwrap_or("fmu")
         .to_owned();
-    let dir = cache_root().join(format!("{stem}-{:016x}", fnv1a64(&bytes)));
+    let dir = root.join(format!("{stem}-{:016x}", fnv1a64(&bytes)));
     if dir.join("modelDescription.xml").is_file() {
         return Ok(dir);
     }
@@ -51,12 +58,14 @@ pub fn unpack(fmu: &Path) -> Result<PathBuf> {
     };
     let mut zip = zip::ZipArchive::new(std::io::Cursor::new(&bytes))
         .map_err(|e| archive_err(e.to_string()))?;
-    let root = cache_root();
-    std::fs::create_dir_all(&root).map_err(|e| Error::io(&root, e))?;
+    std::fs::create_dir_all(root).map_err(|e| Error::io(root, e))?;
+    // Private to this call: several threads of one process may unpack the same FMU at once.
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let tmp = root.join(format!(
-        ".{stem}-{:016x}.{}.tmp",
+        ".{stem}-{:016x}.{}.{}.tmp",
         fnv1a64(&bytes),
-        std::process::id()
+        std::process::id(),
+        COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
     ));
     let _ = std::fs::remove_dir_all(&tmp);
     for i in 0..zip.len() {

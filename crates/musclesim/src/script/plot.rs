@@ -1,8 +1,8 @@
 //! Line and scatter plots as SVG (plotters' SVG backend: no system fonts needed).
 //!
 //! PNG is not offered: plotters' bitmap backend draws text only through a font backend
-//! (`ttf`, which needs the system's fontconfig and fonts, or `ab_glyph` with a font file
-//! shipped in the repository); SVG keeps the build free of both.
+//! (`ttf`, which builds against fontconfig and loads the system's fonts, or `ab_glyph` with
+//! a font file shipped in the repository); SVG keeps the build free of both.
 
 use std::path::Path;
 
