@@ -246,6 +246,9 @@ for preset in [fast, slow] {
     pts.push(point(preset, 0, 1.0, 1.0, 1.0, t23.duty, true));
     pts.push(point(preset, 16, 100.0, 1.0, 1.0, t23.duty, false));
 }
+// The root model at the thesis's optimal D (full run only): how flat is P*(D)?
+let thesis_d = if quick { [] } else { [[fast, 0.5, 0.52], [fast, 8.0, 0.31], [slow, 0.5, 0.55], [slow, 8.0, 0.29]] };
+for t in thesis_d { pts.push(point(t[0], 0, 1.0, t[1], 1.0, t[2], false)); }
 // Sensitivity of the s = 100 mass effect to D (full run only).
 let d_scan = if quick { [] } else { [0.30, 0.35, 0.40, 0.45, 0.50, 0.55, 0.60] };
 for preset in [fast, slow] {
@@ -328,6 +331,7 @@ let p_root_opt = find(sweep, fast, 0, 1.0, 1.0, 1.0, false, d_fast1).p_star;
 let lowu_rows = [];
 let n_lower = 0;
 let n_gap = 0;
+let lower_cases = [];
 if !quick {
     for f in freqs {
         let df = duty_of(duty_res, fast, f);
@@ -338,8 +342,8 @@ if !quick {
         let s1 = effect(sweep, slow, 16, 100.0, f, 1.0, false, ds);
         let f05 = effect(sweep, fast, 16, 100.0, f, 0.5, false, df);
         let s05 = effect(sweep, slow, 16, 100.0, f, 0.5, false, ds);
-        if f01 < f1 { n_lower += 1; }
-        if s01 < s1 { n_lower += 1; }
+        if f01 < f1 { n_lower += 1; lower_cases.push(`fast ${fmt(f, 1)} Hz`); }
+        if s01 < s1 { n_lower += 1; lower_cases.push(`slow ${fmt(f, 1)} Hz`); }
         if (f01 - s01).abs() < (f1 - s1).abs() { n_gap += 1; }
         lowu_rows.push([f, f01, f05, f1, s01, s05, s1]);
     }
@@ -489,7 +493,25 @@ md += "(the library's `muscle::analysis::theoretical_max_power` gives 95.6 too).
 md += `92 W/kg would need max(-v F_V) = ${fmt(92.0 * rho / (0.5 * sigma0 * 10.0), 4)} instead of ${fmt(mpf[0], 4)}, e.g. the fitted curve before its control points were rounded, or rho = ${fmt(rho * p_theory / 92.0, 0)} kg/m3 instead of 1060.`;
 md += "\n";
 md += `- **Optimal D**: at 1 Hz the root model's optimum is D = ${fmt(d_fast1, 3)} (fast, P* ${fmt(p_root_opt, 2)} W/kg) and ${fmt(d_slow1, 3)} (slow), not Table 2.3's 0.529: `;
-md += "in our model Table 2.3 is not the joint optimum either (Chapter 2's re-run of the optimisation finds a higher P*), so the D re-optimised for the root model alone moves away from it.\n";
+md += "in our model Table 2.3 is not the joint optimum either (Chapter 2's re-run of the optimisation finds a higher P*), so the D re-optimised for the root model alone moves away from it. ";
+if !quick {
+    let mono = true;
+    for preset in [fast, slow] {
+        for k in 1..freqs.len() { mono = mono && duty_of(duty_res, preset, freqs[k]) < duty_of(duty_res, preset, freqs[k - 1]); }
+    }
+    md += if mono { "The trend (optimal D falls as f rises, for both fibre types) is reproduced. " } else { "The optimal D does not fall monotonically with f in every case. " };
+    md += "P*(D) is flat near its maximum: P* at the thesis's optimal D, relative to P* at ours: ";
+    let parts = [];
+    for t in thesis_d {
+        let at_thesis = find(sweep, t[0], 0, 1.0, t[1], 1.0, false, t[2]).p_star;
+        let at_ours = find(sweep, t[0], 0, 1.0, t[1], 1.0, false, duty_of(duty_res, t[0], t[1])).p_star;
+        parts.push(`${fibre_name(t[0])} ${fmt(t[1], 1)} Hz (D = ${fmt(t[2], 2)}): ${fmt(100.0 * (at_thesis / at_ours - 1.0), 1)} %`);
+    }
+    let joined = "";
+    for q in parts { if joined != "" { joined += "; "; } joined += q; }
+    md += joined + ". ";
+}
+md += "\n";
 md += `- **Mass effect at s = 100**: it depends strongly on D. With the re-optimised D it is ${fmt(mass_fast, 1)} % (fast) / ${fmt(mass_slow, 1)} % (slow); `;
 md += `with Table 2.3's D ${fmt(mass_fast_t23, 1)} % / ${fmt(mass_slow_t23, 1)} % (the library with the same D: -9.7 % / -6.0 %); `;
 if !quick {
@@ -520,8 +542,18 @@ if !quick {
     md += "\n";
     if !lowu_ok || !gap_ok {
         md += "**Diagnosis (u_max).** The thesis states the mass effect is larger at lower u_max with a smaller fast-slow difference, as a summary of its 166-run sweep (Figures 3.4-3.6). ";
-        md += "In our sweep that holds at f >= 2 Hz but not at 0.5-1 Hz, where the s = 100 effect at u_max = 0.1 is within a few percent of zero or positive: ";
-        md += "at low u_max and low f our oscillator keeps the muscle on the descending limb with small excursions (Chapter 2: l/l0 about 1.04-1.16 at 1 Hz), so the mass's inertial ";
+        let cases = "";
+        for q in lower_cases { if cases != "" { cases += ", "; } cases += q; }
+        md += `In our sweep the change at u_max = 0.1 is more negative than at u_max = 1 in ${n_lower} of 10 cases (${cases}); `;
+        let lo = 1e9;
+        let hi = -1e9;
+        for r in lowu_rows {
+            if r[0] <= 1.0 {
+                for v in [r[1], r[4]] { if v < lo { lo = v; } if v > hi { hi = v; } }
+            }
+        }
+        md += `at f <= 1 Hz the s = 100 effect at u_max = 0.1 lies between ${fmt(lo, 1)} and ${fmt(hi, 1)} %. `;
+        md += "A likely reason there: at low u_max and low f our oscillator keeps the muscle on the descending limb with small excursions (Chapter 2: l/l0 about 1.04-1.16 at 1 Hz), so the mass's inertial ";
         md += "force is small and can even shift the loop favourably. Which conditions the thesis's summary averages over (and with which D at u_max < 1) is not stated, so this stays an open difference; ";
         md += "the table above gives every case.\n\n";
     }
