@@ -1,0 +1,100 @@
+//! Chapter 6 scenario (issue 6, "Must show"): the quick variant of `scenarios/ch6.rhai` run
+//! through the library entry point; its `key_numbers.csv` is checked.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use musclesim::script::{run_file, ScriptOptions};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Runs a chapter script (quick) into a fresh directory and reads its key numbers.
+fn run_chapter(ch: &str) -> (PathBuf, HashMap<String, f64>) {
+    let root = root();
+    for f in ["dist/mtu.fmu", "dist/oscillator.fmu"] {
+        assert!(
+            root.join(f).is_file(),
+            "{f} is missing: run `cargo xtask dist` first (tests/run_all.sh does)"
+        );
+    }
+    let out = std::env::temp_dir().join(format!("musclesim-{ch}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = ScriptOptions {
+        out_dir: out.clone(),
+        base_dir: root.clone(),
+        quick: true,
+        jobs: 2,
+        ..ScriptOptions::default()
+    };
+    run_file(&root.join(format!("scenarios/{ch}.rhai")), &opts)
+        .unwrap_or_else(|e| panic!("scenarios/{ch}.rhai failed: {e}"));
+    let text = std::fs::read_to_string(out.join(ch).join("key_numbers.csv")).expect("key numbers");
+    let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    let mut map = HashMap::new();
+    for rec in rdr.records() {
+        let rec = rec.expect("csv row");
+        let v: f64 = rec[1].parse().unwrap_or(f64::NAN);
+        map.insert(rec[0].to_string(), v);
+    }
+    (out, map)
+}
+
+fn get(k: &HashMap<String, f64>, key: &str) -> f64 {
+    *k.get(key)
+        .unwrap_or_else(|| panic!("key number '{key}' missing"))
+}
+
+#[test]
+fn chapter6_quick_scenario_efficiency_falls_with_mass_and_kt_has_an_interior_maximum() {
+    let (out, k) = run_chapter("ch6");
+    assert_eq!(get(&k, "all_steady"), 1.0);
+
+    // Efficiency lower with mass under all six cost models: every (model, condition) pair
+    // of the s = 100 motor cycles (sinusoid D 0.46 and 0.3, oscillator; fast/slow x u_max
+    // 0.2/1 = 12 conditions x 6 models), for eta and eta_abs.
+    let pairs = get(&k, "eta_pairs");
+    assert_eq!(pairs, 72.0);
+    assert_eq!(get(&k, "eta_lower_with_mass"), pairs);
+    assert_eq!(get(&k, "eta_abs_lower_with_mass"), pairs);
+    for m in ["b04", "h06", "lw05", "ma97", "u03", "u10"] {
+        let d = get(&k, &format!("eta_abs_s100_pct_{m}"));
+        assert!(d < -2.0 && d > -10.0, "{m}: eta_abs change {d} %");
+    }
+
+    // W* maximum strictly inside the k_t sweep (s = 10, D = 0.46, u_max 1, fast).
+    assert_eq!(get(&k, "kt_max_w_s10_d046_interior"), 1.0);
+    let kt = get(&k, "kt_max_w_s10_d046");
+    assert!(kt > 0.3 && kt < 2.0, "k_t of the maximum {kt}");
+
+    // Mass effects: negligible at s = 10 (inertia ~ s^2), clear at s = 100; oscillator
+    // s = 100 within the thesis's tolerance (-4.5 %, max(2 points, 30 %)).
+    let sin10 = get(&k, "sin_s10_w_pct");
+    let sin100 = get(&k, "sin_s100_w_pct");
+    let osc100 = get(&k, "osc_s100_w_pct");
+    assert!(sin10.abs() < 0.05, "sinusoid s = 10: {sin10} %");
+    assert!(
+        (sin100 - (-4.52)).abs() < 0.2,
+        "sinusoid s = 100: {sin100} %"
+    );
+    assert!(
+        (osc100 - (-4.5)).abs() <= 2.0,
+        "oscillator s = 100: {osc100} %"
+    );
+    assert!(get(&k, "peak_power_s100_pct") < get(&k, "peak_power_s10_pct"));
+    // The diagnosis of the s = 10 mismatch: the mass model at s = 1 equals the massless one,
+    // and an undamped massless reference moves the s = 10 number towards the thesis's -9.2 %.
+    assert!(get(&k, "sens_mass_s1_pct").abs() < 0.01);
+    assert!(get(&k, "sens_undamped_ref_s10_pct") < -3.0);
+
+    let md = std::fs::read_to_string(out.join("ch6/section.md")).expect("section.md");
+    assert!(md.starts_with("## Chapter 6"));
+    for link in md.split("](").skip(1) {
+        let target = link.split(')').next().unwrap_or("");
+        if target.ends_with(".svg") {
+            assert!(out.join(target).is_file(), "linked plot {target} missing");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
