@@ -280,7 +280,9 @@ for fibre in FIBRES { for u in UMAX {
     spts.push(base("sinusoid", fibre, 16, 1.0, u, 0.46, MOTOR, 0.08));     // mass model, s = 1
     spts.push(base("sinusoid", fibre, 16, 10.0, u, 0.46, MOTOR, 0.16));    // doubled damping
     spts.push(base("sinusoid", fibre, 16, 100.0, u, 0.46, MOTOR, 0.16));
+    spts.push(base("sinusoid", fibre, 0, 10.0, u, 0.46, BRAKE, 0.0));
 }}
+spts.push(base("sinusoid", "fast", 0, 10.0, 1.0, 0.3, MOTOR, 0.0));
 let t0 = now_seconds();
 let srs = par_map(spts, |p| run6(MTU, OSC, p));
 let t_sens = now_seconds() - t0;
@@ -304,6 +306,28 @@ let sens_d16_10 = sens_change(rs, srs, "sinusoid", 16, 10.0, 0.16, 0.0);
 let sens_d16_100 = sens_change(rs, srs, "sinusoid", 16, 100.0, 0.16, 0.0);
 // The damper's share: massless d = 0.08 vs d = 0 (sinusoid).
 let sens_damp = sens_change(rs, srs, "sinusoid", 0, 10.0, 0.08, 0.0);
+fn brake_change(rs, srs, s) {
+    let v = [];
+    let pool = rs + srs;
+    for fibre in ["fast", "slow"] { for u in [0.2, 1.0] {
+        v.push(pct(find(pool, "sinusoid", fibre, 16, s, u, 0.46, 0.474, 0.08).w_star, find(pool, "sinusoid", fibre, 0, 10.0, u, 0.46, 0.474, 0.0).w_star));
+    }}
+    mean(v)
+}
+let sens_brake10 = brake_change(rs, srs, 10.0);
+let sens_brake100 = brake_change(rs, srs, 100.0);
+fn peak_change_und(rs, srs, s) {
+    let v = [];
+    let pool = rs + srs;
+    for duty in [0.46, 0.3] {
+        v.push(pct(find(pool, "sinusoid", "fast", 16, s, 1.0, duty, -0.026, 0.08).peak_power, find(pool, "sinusoid", "fast", 0, 10.0, 1.0, duty, -0.026, 0.0).peak_power));
+    }
+    mean(v)
+}
+let sens_peak10 = peak_change_und(rs, srs, 10.0);
+let sens_peak100 = peak_change_und(rs, srs, 100.0);
+// The oscillator duty cycle that maximises the massless model's W* (fast, u_max 1).
+let d_opt = maximize(|x| run6(MTU, OSC, base("oscillator", "fast", 0, 10.0, 1.0, x, 0.0, 0.08)).w_star, 0.3, 0.7, #{ xtol: 1e-3 });
 
 // ---------------------------------------------------------------------------------------
 // 3. tendon (fast, k_t = 1): D 0.46/0.3 x u_max 0.2/1 x s 10/100, phase solved by secant
@@ -447,7 +471,7 @@ k.add(["eta_pairs", eta_pairs]); k.add(["eta_lower_with_mass", eta_lower]); k.ad
 for i in 0..6 { k.add([`eta_abs_s100_pct_${cost_models()[i]}`, per_model_eta_abs[i]]); }
 k.add(["kt_max_w_s10_d046", w46.k]); k.add(["kt_max_w_s10_d046_interior", if w46.interior { 1 } else { 0 }]);
 k.add(["all_steady", if all_steady { 1 } else { 0 }]);
-k.add(["sens_undamped_ref_s10_pct", sens_und10]); k.add(["sens_mass_s1_pct", sens_s1]);
+k.add(["sens_undamped_ref_s10_pct", sens_und10]); k.add(["oscillator_massless_optimal_duty", d_opt.x]); k.add(["sens_mass_s1_pct", sens_s1]);
 write_csv(`${OUT}/key_numbers.csv`, k);
 
 // ---------------------------------------------------------------------------------------
@@ -539,10 +563,17 @@ md += `| mass model s = 1 (d 0.08) vs massless (d 0.08) | ${sci(sens_s1, 2)} |
 | oscillator: mass model s = 100 (d 0.08) vs massless undamped | ${fmt(sens_osc_und100, 2)} |
 
 `;
-md += "Reading: (1) the mass effect is scale-driven as expected (s = 1 and s = 10 are both ~0, the thesis also found \"minimal differences between the scale 1 and 10 simulations\"), so the thesis's s = 10 number must come from a difference between its massless and mass models that does not depend on mass. ";
-md += "(2) The thesis (6.3.1) introduces the damper \"to stabilize the distributed mass of the mass model\"; if its massless reference had no damper, the damper's dissipation (larger for slow fibres and low u_max, where the work is small) appears as a \"mass effect\" at every scale: that closes ${fmt((sens_und10 - sin10) / (-9.2 - sin10) * 100.0, 0)} % of the gap at s = 10 and ${fmt((sens_und100 - sin100) / (-13.2 - sin100) * 100.0, 0)} % at s = 100. ";
-md += "(3) A damper dissipating about twice ours (d = 0.16 in our normalisation, e.g. a different velocity normalisation of d in the segments) against an undamped massless reference gives ${fmt(sens_d16_10, 2)} % (s = 10, thesis -9.2 %) and ${fmt(sens_d16_100, 2)} % (s = 100, thesis -13.2 %). ";
-md += "(4) But an undamped massless reference would also shift the oscillator comparison (last two rows), which the thesis reports as 0.0 % at s = 10 and -4.5 % at s = 100, while an undamped massless reference gives ${fmt(sens_osc_und10, 2)} % and ${fmt(sens_osc_und100, 2)} %. No single reading reproduces all four W* targets; we keep the spec's reading (d = 0.08 in both models), report the sinusoidal s = 10 and s = 100 numbers as mismatches, and do not tune d. The efficiency targets follow W* (E*_abs barely changes with mass), so they inherit the same diagnosis.\n\n";
+md += "Reading: (1) the mass effect is scale-driven as expected (s = 1 and s = 10 are both ~0; the thesis also found \"minimal differences between the scale 1 and 10 simulations\"), so the thesis's s = 10 number must come from a difference between its massless and mass models that does not depend on mass. ";
+md += `(2) The thesis (6.3.1) introduces the damper "to stabilize the distributed mass of the mass model"; if its massless reference had no damper, the damper's dissipation (larger for slow fibres and low u_max, where the work is small) appears as a "mass effect" at every scale: that closes ${fmt((sens_und10 - sin10) / (-9.2 - sin10) * 100.0, 0)} % of the gap at s = 10 and ${fmt((sens_und100 - sin100) / (-13.2 - sin100) * 100.0, 0)} % at s = 100. `;
+md += `(3) A damper dissipating about twice ours (d = 0.16 in our normalisation, e.g. a different velocity normalisation of d in the segments) against an undamped massless reference gives ${fmt(sens_d16_10, 2)} % (s = 10, thesis -9.2 %) and ${fmt(sens_d16_100, 2)} % (s = 100, thesis -13.2 %). `;
+md += `(4) But an undamped massless reference would also shift the oscillator comparison, which the thesis reports as 0.0 % at s = 10 and -4.5 % at s = 100, while an undamped massless reference gives ${fmt(sens_osc_und10, 2)} % and ${fmt(sens_osc_und100, 2)} %. `;
+let brake_ok = verdict(-5.7, sens_brake10) == "match";
+let peak_ok = verdict(-4.7, sens_peak10) == "match";
+md += `(5) For the other s = 10 mismatches, an undamped massless reference gives a brake W* change of ${fmt(sens_brake10, 2)} % at s = 10 and ${fmt(sens_brake100, 2)} % at s = 100 (thesis -5.7 / -7.4 %; negative = less energy absorbed) and a peak power change (fast, u_max 1, mean of D 0.46/0.3) of ${fmt(sens_peak10, 2)} % at s = 10 and ${fmt(sens_peak100, 2)} % at s = 100 (thesis -4.7 / -10.7 %): ${if brake_ok && peak_ok { "consistent with the thesis at s = 10" } else if brake_ok { "the brake number becomes consistent, the peak power does not" } else if peak_ok { "the peak power becomes consistent, the brake number does not" } else { "neither is explained by the missing damper (the damper absorbs energy in brake cycles, so removing it from the reference moves the brake comparison the other way), so these s = 10 targets remain unexplained" }}. `;
+md += "No single reading reproduces all the W* targets; we keep the spec's reading (d = 0.08 in both models), report the affected numbers as mismatches, and do not tune d. The efficiency targets follow W* (E*_abs barely changes with mass), so they inherit the same diagnosis.\n\n";
+md += `Oscillator duty cycle: maximising the massless model's W* over D (fast, u_max 1, Table 2.3 load, Brent on [0.3, 0.7]) gives D = ${fmt(d_opt.x, 3)} (W* ${fmt(d_opt.f, 2)} J/kg; thesis: 0.46 "re-optimised for the massless model's W*"; the Chapter 2 optimum with this load is Table 2.3's D = 0.529 for P*). The thesis's value is used for every oscillator run above.
+
+`;
 
 md += "### Diagnosis: the tendon phase and the tendon's effect on W*\n\n";
 let lead_max = 0.0;
