@@ -73,9 +73,9 @@ fn run6(mtu, osc, p) {
         sys.connect("osc.position", "mtu.mtu_length");
         sys.connect("mtu.force", "osc.force");
     } else {
-        let mean = l0;
+        let mean = l0 * (1.0 + p.extra);
         if p.tendon { mean += sys.initial("mtu.scaled_tendon_slack_length"); }
-        sys.sine("length", #{ frequency: 1.0, amplitude: 0.1 * l0, offset: mean, phase: 0.25 });
+        sys.sine("length", #{ frequency: 1.0, amplitude: p.amp * l0, offset: mean, phase: 0.25 });
         sys.connect("length", "mtu.mtu_length");
     }
     let en = [];
@@ -170,7 +170,7 @@ fn find(rs, kind, fibre, n, s, u, duty, phase, d) {
 
 fn base(kind, fibre, n, s, u, duty, phase, d) {
     #{ kind: kind, fibre: fibre, n: n, s: s, u: u, duty: duty, phase: phase, d: d,
-       tendon: false, kt: 1.0, trace: false }
+       tendon: false, kt: 1.0, trace: false, amp: 0.1, extra: 0.0 }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -347,6 +347,21 @@ let t_tendon = now_seconds() - t0;
 let tpts38 = [];
 for p in tpts { let q = p; q.phase = -0.038; q.trace = false; tpts38.push(q); }
 let trs38 = par_map(tpts38, |p| run6(MTU, OSC, p));
+// Sensitivity: does any MTU geometry let the excitation lead the muscle's shortening?
+// MTU amplitude 0.1 or 0.2 l0, mean offset 0, 0.03 or 0.1 l0 above l0 + l_ts; phases -2.6,
+// -6 and -10 % (fast, u_max 1, D 0.46, s = 10).
+let gpts = [];
+for g in [[0.1, 0.0], [0.2, 0.0], [0.1, 0.03], [0.1, 0.1], [0.2, 0.1]] { for ph in [-0.026, -0.06, -0.1] {
+    let q = base("sinusoid", "fast", 16, 10.0, 1.0, 0.46, ph, 0.08);
+    q.tendon = true; q.amp = g[0]; q.extra = g[1];
+    gpts.push(q);
+}}
+let grs = par_map(gpts, |p| run6(MTU, OSC, p));
+let geo_lead_max = 0.0;
+for i in 0..grs.len() {
+    let lead = wrap(gpts[i].phase - grs[i].t_muscle_max);
+    if lead.abs() > geo_lead_max && lead > -0.05 { geo_lead_max = lead.abs(); }
+}
 let ttab = table(["duty", "u_max", "scale", "phase_solved", "phase_vs_mtu", "onset_lead_at_target_phase_cycles", "best_residual_cycles", "evaluations", "w_star_tendon", "w_star_no_tendon", "w_star_change_pct", "Eabs_mean_change_pct", "eta_abs_mean_change_pct", "w_star_change_at_phase_-0.038_pct", "cycles", "steady"]);
 let tendon_w = #{}; let tendon_w38 = #{}; let tendon_eabs = []; let tendon_eta3 = []; let phases = [];
 let n_solved = 0; let leads = [];
@@ -588,6 +603,7 @@ for i in 0..trs.len() {
 }
 if n_solved > 0 { solved_text += "Where it converges the muscle keeps lengthening after the onset (the inertia of the larger muscle mass at low activation), and the solved phase differs strongly from the thesis's -3.8 %. "; }
 md += `The secant target (excitation onset 2.6 % of the cycle before the muscle's length maximum) was reached in ${n_solved} of ${trs.len()} tendon conditions. With the MTU mean at l0 + l_ts the tendon is in its toe region (almost no force) when the passive muscle reaches its longest length; as soon as activation rises, the nearly unloaded muscle starts to shorten and takes up tendon slack, so its length maximum coincides with the onset (within ${fmt(lead_max * 1000.0, 1)} ms in every unsolved condition, at any phase): the residual does not respond to the phase and the target has no solution. ${solved_text}Unsolved conditions use the no-tendon onset (-2.6 % of the cycle relative to the MTU, i.e. the muscle starts shortening at the onset) and are marked in tendon.csv. `;
+md += `The same holds for other MTU geometries (amplitude 0.1 or 0.2 l0, mean raised by 0, 0.03 or 0.1 l0; onsets at -2.6, -6 and -10 %; fast, u_max 1, D 0.46, s = 10): the muscle's length maximum follows the onset within ${fmt(geo_lead_max * 1000.0, 1)} ms whenever it follows it at all (a larger lead means the maximum came from the MTU motion, not the onset). `;
 md += "The thesis's own solved phase, -3.8 % relative to the MTU, implies a tendon that carries force before the onset (a longer or pre-stretched MTU, or a tendon curve without a toe); neither is specified, so the tendon comparisons above inherit this assumption. Sensitivity at the thesis's phase (-3.8 % vs MTU, every condition):\n\n";
 md += "| W* with tendon vs none (%) | thesis | at our phases | at phase -3.8 % |\n|---|---|---|---|\n";
 for kk in [["0.46 10.0", 1.7, "D 0.46, s = 10"], ["0.46 100.0", 3.4, "D 0.46, s = 100"], ["0.3 10.0", 10.8, "D 0.3, s = 10"], ["0.3 100.0", 9.4, "D 0.3, s = 100"]] {
