@@ -149,9 +149,13 @@ fn run_tendon(mtu, osc, p) {
     }
     let solved = best_g.abs() < 2e-3;
     if !solved {
-        p.phase = p.fallback;
-        best = run6(mtu, osc, p);
-        evals += 1;
+        if p.fallback == target {
+            best = r;
+        } else {
+            p.phase = p.fallback;
+            best = run6(mtu, osc, p);
+            evals += 1;
+        }
     }
     best.solved = solved;
     best.residual = best_g;
