@@ -320,6 +320,23 @@ for k in 0..5 {
                 c1: v[0], c2: v[1], c3: v[2], f_d: v[3], duty: v[4] });
 }
 let one_p = par_map(one, |c| root_cycle(c).p_star);
+// Is Table 2.3 a local optimum of our P*? Each parameter -5 % and +5 % from Table 2.3.
+let local = [];
+for k in 0..5 {
+    for sg in [-1.0, 1.0] {
+        let v = [t23.c1, t23.c2, t23.c3, t23.f_d, t23.duty];
+        v[k] = v[k] * (1.0 + 0.05 * sg);
+        local.push(#{ preset: "fibre_bundle_fast", s: 1.0, f: 1.0, u: 1.0,
+                      c1: v[0], c2: v[1], c3: v[2], f_d: v[3], duty: v[4] });
+    }
+}
+let local_p = par_map(local, |c| root_cycle(c).p_star);
+let local_up = [];
+for k in 0..5 {
+    for j in 0..2 {
+        if local_p[2 * k + j] > ctl.p_star { local_up.push(`${bound_names[k]} ${if j == 0 { "-5 %" } else { "+5 %" }}`); }
+    }
+}
 let at_bound = [];
 for k in 0..5 {
     let span = bounds[k][1] - bounds[k][0];
@@ -389,11 +406,32 @@ if gain <= 2.0 {
     md += "\n\n";
 } else {
     md += `**Diagnosis.** Under our model the optimiser finds a P* ${fmt(gain, 1)} % above Table 2.3's, so Table 2.3 is not the optimum of our P*(c1, c2, c3, f_d, D). `;
-    md += "Moving one parameter at a time from Table 2.3 to the optimum found shows where the gain comes from:\n\n";
+    md += `Note that in this oscillator reading c1 and f_d enter only through their product (k = m (2 pi c1 f_d)^2, b = 4 pi m c1 f_d): Table 2.3 has c1 f_d = ${fmt(t23.c1 * t23.f_d, 4)}, the optimum found ${fmt(x[0] * x[3], 4)}; `;
+    md += "the optimum is a ridge in (c1, f_d), not a point, so those two values cannot be compared one by one. ";
+    md += "Local check around Table 2.3 (each parameter moved by -5 % and +5 %, the others at Table 2.3):\n\n";
+    let lt = table(["parameter", "P* at -5 % (W/kg)", "P* at +5 % (W/kg)"]);
+    for k in 0..5 { lt.add([bound_names[k], fmt(local_p[2 * k], 3), fmt(local_p[2 * k + 1], 3)]); }
+    md += lt.markdown();
+    md += "\n";
+    if (local_p[0] - local_p[6]).abs() < 1e-9 * ctl.p_star && (local_p[1] - local_p[7]).abs() < 1e-9 * ctl.p_star {
+        md += "The c1 and f_d rows agree to 1e-9, as the product predicts. ";
+    }
+    if local_up.len() > 0 {
+        let ups = "";
+        for q in local_up { if ups != "" { ups += ", "; } ups += q; }
+        md += `P* rises for ${ups}: Table 2.3 is not even a local optimum of our model. `;
+    } else {
+        md += "No 5 % move raises P*: Table 2.3 is a local optimum of our model, and the optimum found lies in another region. ";
+    }
+    md += "Moving one parameter at a time all the way to the optimum found:\n\n";
     md += sens.markdown();
     md += "\n";
     let k_best = argmax(one_p);
-    md += `The largest single contribution is ${bound_names[k_best]} (${fmt(t23v[k_best], 4)} -> ${fmt(x[k_best], 4)}: ${fmt(100.0 * (one_p[k_best] / ctl.p_star - 1.0), 1)} %). `;
+    if one_p[k_best] > ctl.p_star {
+        md += `The largest single contribution is ${bound_names[k_best]} (${fmt(t23v[k_best], 4)} -> ${fmt(x[k_best], 4)}: ${fmt(100.0 * (one_p[k_best] / ctl.p_star - 1.0), 1)} %). `;
+    } else {
+        md += "No single parameter moved alone raises P*: the gain needs the parameters moved together (they interact through the load's resonance and rest length). ";
+    }
     if at_bound.len() > 0 {
         let names = "";
         for nm in at_bound { if names != "" { names += ", "; } names += nm; }
