@@ -621,7 +621,7 @@ md += "\n\n";
 md += "### Assumptions that affect the numbers\n\n";
 md += "- d = 0.08 in both the massless and the mass model (spec section 3); see the diagnosis for the alternative.\n";
 md += "- Tendon: the spec's reconstructed curve (toe to strain 0.0294, slope 34 F0 per unit strain, strain 0.049 at F0 for k_t = 1; the thesis's control points are not published); slack length l_ts = l0 (scaled with s). The MTU length is prescribed as (l0 + l_ts) + 0.1 l0 cos 2 pi t: mean at l0 + l_ts and the same end excursion as without tendon (the thesis gives neither the mean nor whether +-10 % refers to l0 or the MTU).\n";
-md += "- Tendon phase: the onset is solved by the secant method so that it lies 2.6 % of the cycle before the muscle's length maximum in the steady cycle (parabolic refinement of the 1 ms samples; tolerance 2e-4 cycles); the reported phase is that onset relative to the MTU's length maximum.\n";
+md += "- Tendon phase: the onset is solved by the secant method so that it lies 2.6 % of the cycle before the muscle's length maximum in the steady cycle (parabolic refinement of the 1 ms samples; iterated to 2e-4 cycles, accepted as solved within 2e-3 cycles = 2 ms); the reported phase is that onset relative to the MTU's length maximum.\n";
 md += "- Oscillator: Table 2.3 values (c1 = 1.0941, c2 = 0.789365 kg/N, c3 = 1.30615, f_d = 0.859938 Hz) with the spec's scaling (m, k, b ~ s) and D = 0.46 as the thesis states (not re-optimised here); its onset at t = 0.\n";
 md += "- Cost models per spec section 8 (seed equations with its corrections), E = H + Wdot and E_abs = H + |Wdot|; MA97 and U10 give E directly (E_abs = E).\n";
 md += "- Brake cycles use D = 0.46 (the thesis does not say which D its brake means are for).\n\n";
