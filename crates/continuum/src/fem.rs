@@ -123,6 +123,8 @@ pub struct Assembled {
 }
 
 /// The discretised model: mesh, materials, quadrature, dof maps, sparsity, mass matrix.
+/// `Clone` shares the (immutable) symbolic factorisation.
+#[derive(Clone)]
 pub struct Model {
     /// Mesh.
     pub mesh: Mesh,
@@ -140,7 +142,7 @@ pub struct Model {
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     scatter: Vec<Vec<usize>>,
-    sym_chol: Option<SymbolicCholesky<usize>>,
+    sym_chol: Option<std::sync::Arc<SymbolicCholesky<usize>>>,
     ldlt_values: Vec<f64>,
     sym_lu: Option<SymbolicLu<usize>>,
     /// Mass matrix on all dofs, CSR (row pointers, columns, values).
@@ -405,7 +407,8 @@ impl Model {
         let sym = model.symbolic();
         model.sym_chol =
             factorize_symbolic_cholesky(sym, Side::Lower, Default::default(), Default::default())
-                .ok();
+                .ok()
+                .map(std::sync::Arc::new);
         Ok(model)
     }
 
@@ -742,7 +745,8 @@ impl Model {
         let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
         let mat = SparseColMatRef::new(sym, k);
-        if let Some(s) = &self.sym_chol {
+        if let Some(s) = self.sym_chol.clone() {
+            let s = &*s;
             let par = Par::rayon(0);
             self.ldlt_values.resize(s.len_val(), 0.0);
             let req = s

@@ -189,6 +189,7 @@ pub struct Record {
 }
 
 /// A running simulation.
+#[derive(Clone)]
 pub struct Simulation {
     /// The discretised model.
     pub model: Model,
@@ -219,6 +220,7 @@ pub struct Simulation {
     /// Total Newton iterations.
     pub newton_total: usize,
     force_scale: f64,
+    dt_last: f64,
 }
 
 impl Simulation {
@@ -248,6 +250,7 @@ impl Simulation {
             records: Vec::new(),
             newton_total: 0,
             force_scale,
+            dt_last: 1.0 / (protocol.frequency * protocol.steps_per_cycle as f64),
         };
         sim.static_solve(0.0, 0.0, 1)?;
         sim.qp_weight = sim.model.qp_weights();
@@ -434,7 +437,7 @@ impl Simulation {
             lambda_prev: &self.lambda,
         };
         // The active stress must be evaluated with the step's fibre velocity.
-        let dt = 1.0 / (self.protocol.frequency * self.protocol.steps_per_cycle as f64);
+        let dt = self.dt_last;
         let step_v = StepData {
             inv_dt: if self.records.is_empty() {
                 0.0
@@ -500,12 +503,32 @@ impl Simulation {
         ))
     }
 
-    /// Advance one time step.
+    /// Advance one time step of the protocol (its excitation at the step midpoint, its end
+    /// motion at the step end).
     pub fn step(&mut self) -> Result<()> {
         let p = self.protocol;
         let dt = 1.0 / (p.frequency * p.steps_per_cycle as f64);
-        let t1 = self.t + dt;
         let u_exc = p.excitation.value(self.t + 0.5 * dt);
+        let m = p.motion(self.model.mesh.rest_length, self.t + dt);
+        self.step_driven(dt, u_exc, m)
+    }
+
+    /// Advance one time step of length `dt` with excitation `u_exc` (held over the step;
+    /// the activation ODE is integrated exactly) and the moving end displaced by `motion`
+    /// (m, from its rest position) at the end of the step. This is what an external driver
+    /// (the FMU) calls; [`Simulation::step`] calls it with the protocol's signals. On error
+    /// the state is partly advanced: keep a [`SimState`] to roll back.
+    pub fn step_driven(&mut self, dt: f64, u_exc: f64, motion: f64) -> Result<()> {
+        if !(dt.is_finite() && dt > 0.0 && u_exc.is_finite() && motion.is_finite()) {
+            return Err(Error::Param {
+                name: "step",
+                value: dt,
+                reason: "dt must be > 0 and the excitation and motion finite",
+            });
+        }
+        let p = self.protocol;
+        self.dt_last = dt;
+        let t1 = self.t + dt;
         self.activation = p.activation.exact(u_exc, self.activation, dt);
         let u_n = self.u.clone();
         let reaction_n = self.reaction.clone();
@@ -514,8 +537,7 @@ impl Simulation {
         for &d in &self.model.free {
             self.u[d] += dt * self.v[d];
         }
-        let l0 = self.model.mesh.rest_length;
-        self.apply_constraints(p.motion(l0, t1));
+        self.apply_constraints(motion);
         self.t = t1;
         let inertia = !matches!(self.scheme, Scheme::QuasiStatic);
         let it = self.newton_solve(&u_n, 1.0 / dt, ca, if inertia { Some(&acc0) } else { None })?;
@@ -546,6 +568,7 @@ impl Simulation {
                 0.5 * dv.iter().zip(&mdv).map(|(a, b)| a * b).sum::<f64>();
         }
         let (mut rec, lam, s) = self.observe(it)?;
+        rec.excitation = u_exc;
         let mut act = 0.0;
         for k in 0..lam.len() {
             self.psi_act[k] +=
@@ -558,6 +581,86 @@ impl Simulation {
         self.s_act = s;
         self.records.push(rec);
         Ok(())
+    }
+
+    /// The dynamic state (everything later steps depend on, except the records).
+    pub fn state(&self) -> SimState {
+        SimState {
+            t: self.t,
+            u: self.u.clone(),
+            v: self.v.clone(),
+            a: self.a.clone(),
+            activation: self.activation,
+            lambda: self.lambda.clone(),
+            psi_act: self.psi_act.clone(),
+            s_act: self.s_act.clone(),
+            reaction: self.reaction.clone(),
+            external_work: self.account.external_work,
+            be_kinetic_dissipation: self.account.be_kinetic_dissipation,
+            dt_last: self.dt_last,
+        }
+    }
+
+    /// Restore a state taken by [`Simulation::state`] from a simulation of the same model
+    /// (checked: every vector must have its length and every value be finite).
+    pub fn set_state(&mut self, st: &SimState) -> Result<()> {
+        let ndof = self.u.len();
+        let nqt = self.lambda.len();
+        let ok_len = st.u.len() == ndof
+            && st.v.len() == ndof
+            && st.a.len() == ndof
+            && st.reaction.len() == ndof
+            && st.lambda.len() == nqt
+            && st.psi_act.len() == nqt
+            && st.s_act.len() == nqt;
+        if !ok_len {
+            return Err(Error::Solver(
+                "state does not match the model's dimensions".into(),
+            ));
+        }
+        let finite = [
+            st.t,
+            st.activation,
+            st.external_work,
+            st.be_kinetic_dissipation,
+            st.dt_last,
+        ]
+        .iter()
+        .chain(&st.u)
+        .chain(&st.v)
+        .chain(&st.a)
+        .chain(&st.lambda)
+        .chain(&st.psi_act)
+        .chain(&st.s_act)
+        .chain(&st.reaction)
+        .all(|x| x.is_finite());
+        if !finite || st.dt_last <= 0.0 {
+            return Err(Error::Solver("state contains non-finite values".into()));
+        }
+        self.t = st.t;
+        self.u.clone_from(&st.u);
+        self.v.clone_from(&st.v);
+        self.a.clone_from(&st.a);
+        self.activation = st.activation;
+        self.lambda.clone_from(&st.lambda);
+        self.psi_act.clone_from(&st.psi_act);
+        self.s_act.clone_from(&st.s_act);
+        self.reaction.clone_from(&st.reaction);
+        self.account = EnergyAccount {
+            external_work: st.external_work,
+            be_kinetic_dissipation: st.be_kinetic_dissipation,
+        };
+        self.dt_last = st.dt_last;
+        Ok(())
+    }
+
+    /// The record of the current state (energies, force, probes) without stepping.
+    pub fn current_record(&self) -> Result<Record> {
+        let (mut rec, _, _) = self.observe(0)?;
+        if let Some(last) = self.records.last() {
+            rec.excitation = last.excitation;
+        }
+        Ok(rec)
     }
 
     /// Run the protocol's cycles.
@@ -653,6 +756,35 @@ fn minmax(it: impl Iterator<Item = f64>) -> (f64, f64) {
     it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
         (a.min(x), b.max(x))
     })
+}
+
+/// A snapshot of a simulation's dynamic state ([`Simulation::state`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimState {
+    /// Time (s).
+    pub t: f64,
+    /// Displacement (all dofs).
+    pub u: Vec<f64>,
+    /// Velocity.
+    pub v: Vec<f64>,
+    /// Acceleration.
+    pub a: Vec<f64>,
+    /// Activation.
+    pub activation: f64,
+    /// Fibre stretch per quadrature point at the end of the last step.
+    pub lambda: Vec<f64>,
+    /// Active fibre energy density per quadrature point (J/m^3).
+    pub psi_act: Vec<f64>,
+    /// Active fibre stress per quadrature point (Pa).
+    pub s_act: Vec<f64>,
+    /// Full force vector (reactions at the constrained dofs) of the last step (N).
+    pub reaction: Vec<f64>,
+    /// Cumulative work done on the body by the prescribed end (J).
+    pub external_work: f64,
+    /// Cumulative backward-Euler kinetic dissipation (J).
+    pub be_kinetic_dissipation: f64,
+    /// Length of the last step (s).
+    pub dt_last: f64,
 }
 
 /// Results of one cycle.
