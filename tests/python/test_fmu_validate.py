@@ -17,7 +17,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 DIST = ROOT / "dist"
-FMUS = ["oscillator", "mtu"]
+FMUS = ["oscillator", "mtu", "continuum"]
 
 
 def fmu_path(name: str) -> Path:
@@ -199,3 +199,25 @@ def test_fmpy_simulates_the_mtu_isometric_contraction():
     )
     assert abs(res[-1]["max_isometric_force"] - 225e3 * 3.141592653589793 / 4 * (0.02 / 100) ** 2) < 1e-12
     assert res[-1]["muscle_length"] == 0.02
+
+
+def test_fmpy_simulates_the_continuum_isometric_contraction():
+    """dist/continuum.fmu under fmpy: coarse Q1-P0 mesh, held at rest length, full excitation
+    for 0.2 s: activation follows the Zajac ODE (tau_act = 0.045 s, beta = 0.6, exact per
+    step), the end force rises to a tension of the order of the Q2 isometric force (190 N at
+    a = 1, docs/continuum.md), and an isometric end does no work."""
+    from fmpy import simulate_fmu
+
+    r = simulate_fmu(
+        str(fmu_path("continuum")),
+        start_values={"refinement": 1, "element_order": 1, "excitation": 1.0},
+        stop_time=0.2,
+        step_size=0.01,
+        output=["force", "activation", "muscle_length", "work"],
+    )
+    a_exact = 1.0 - np.exp(-0.2 / 0.045)
+    assert abs(r["activation"][-1] - a_exact) < 1e-9
+    assert 100.0 < r["force"][-1] < 250.0
+    assert np.all(np.diff(r["force"][1:]) > -1e-9)
+    assert np.allclose(r["muscle_length"], 0.27, atol=1e-12)
+    assert abs(r["work"][-1]) < 1e-9

@@ -39,6 +39,10 @@ const FMUS: &[FmuSpec] = &[
         name: "mtu",
         package: "mtu-fmu",
     },
+    FmuSpec {
+        name: "continuum",
+        package: "continuum-fmu",
+    },
 ];
 
 type Result<T> = std::result::Result<T, String>;
