@@ -527,7 +527,17 @@ if !quick {
     md += dsc.markdown();
     md += "\n  ";
 }
-md += "The fast-fibre value is reproduced near Table 2.3's D and the ordering fast > slow holds everywhere; the slow-fibre effect stays larger in magnitude than the thesis's -4 % at every D we tried. ";
+let order_all = mass_fast_t23 < mass_slow_t23 && mass_fast < mass_slow;
+let slow_big_all = mass_slow_t23 < -6.0 && mass_slow < -6.0;
+for d in d_scan {
+    let ef = effect(sweep, fast, 16, 100.0, 1.0, 1.0, false, d);
+    let es = effect(sweep, slow, 16, 100.0, 1.0, 1.0, false, d);
+    order_all = order_all && ef < es;
+    slow_big_all = slow_big_all && es < -6.0;
+}
+md += if reduction_ok(mass_fast_t23, -12.0) { "The fast-fibre value is reproduced at Table 2.3's D. " } else { "The fast-fibre value is not reproduced at Table 2.3's D either. " };
+md += if order_all { "The ordering fast > slow holds at every D tried (f = 1 Hz, u_max = 1). " } else { "The ordering fast > slow does not hold at every D tried. " };
+md += if slow_big_all { "The slow-fibre effect is beyond the tolerance of the thesis's -4 % (more negative than -6 %) at every D tried. " } else { "The slow-fibre effect is within the tolerance of the thesis's -4 % at some D. " };
 md += "The thesis's D optimisation (optimiser, bounds, which model it was done on) is not described well enough to pin D down, and the mass effect is as sensitive to D as to mass; ";
 md += "the placement of the end mass (here mass 16 moves with the oscillator, spec section 5) is a second candidate for the slow-fibre difference.\n";
 md += `- **History model**: ${fmt(hist_fast, 1)} % at the control condition (slow: ${fmt(hist_slow, 1)} %), ${fmt(hist_fast_opt, 1)} % at the re-optimised D.`;
