@@ -122,6 +122,13 @@ impl Simulation {
     }
 
     /// Replace the prescribed end motion (restarts the integrator if `restart`).
+    ///
+    /// Without `restart` the step size, the predictor and the cached right-hand side at the
+    /// current point are kept: that is only right for a motion that continues the old one
+    /// smoothly (same position, velocity and acceleration at the current time, as the mtu
+    /// FMU's C1 Hermite input steps nearly do). A motion that jumps at the current time
+    /// needs `restart = true`; otherwise the stale cached right-hand side spoils the next
+    /// error estimates (measured: thousands of rejected steps).
     pub fn set_motion(&mut self, motion: Motion, restart: bool) -> Result<()> {
         self.chain.set_motion(motion)?;
         if restart {
