@@ -29,11 +29,14 @@ fn verdict_rows(md) {
         let l = line;
         l.trim();
         if l.starts_with("|") {
+            // Escaped pipes (\|) inside cells are kept as "|" and do not split.
+            l.replace("\\|", "\x01");
             let cells = [];
             let parts = l.split("|");
             for k in 1..(parts.len() - 1) {
                 let c = parts[k];
                 c.trim();
+                c.replace("\x01", "\\|");
                 cells.push(c);
             }
             if !in_table {

@@ -459,7 +459,7 @@ cmp.add(["history model, fast, f = 1 Hz, re-optimised D: change of W*", "-7 %", 
 if !quick {
     cmp.add(["mass effect (s = 100) larger at lower u_max: (f, fibre) cases with a more negative change at u_max 0.1 than at 1", "yes",
              `${n_lower} of 10`, "-", verdict(lowu_ok)]);
-    cmp.add(["smaller fast-slow difference at lower u_max: frequencies with a smaller |fast - slow| at u_max 0.1", "yes",
+    cmp.add(["smaller fast-slow difference at lower u_max: frequencies with a smaller abs(fast - slow) at u_max 0.1", "yes",
              `${n_gap} of 5`, "-", verdict(gap_ok)]);
 }
 cmp.add(["every sweep run reached steady state", "steady state", if all_steady { `${sweep.len()}/${sweep.len()}` } else { "not all" }, "-", verdict(all_steady)]);
