@@ -7,7 +7,8 @@
 //! ```
 //!
 //! Groups: `scheme`, `cycles`, `tau`, `dt`, `mesh`, `default-mesh` (slow: ~10 min), `l2dt`
-//! (Q2 level 2 at a smaller step and with Newmark, slow), `scale`
+//! (Q2 level 2 at a smaller step and with Newmark, slow), `fine` (Q2 level 3; the default mesh
+//! with Newmark; slow), `scale`
 //! (larger scales, to measure how much inertia -17 % would need), `kinetic` (when in the
 //! cycle the kinetic energy peaks), `oned` (the 1D mass-enhanced Hill chain of the `muscle`
 //! crate with the Chapter 5 length, frequency, strain and excitation), `all` (everything but
@@ -249,6 +250,26 @@ fn group_l2dt() {
     );
 }
 
+fn group_fine() {
+    println!("\n## finer Q2 meshes (slow)");
+    header();
+    pair(
+        "Q2-P1 level 3 (12 x 6 x 1 x 3), backward Euler",
+        &Case {
+            res: Resolution::level(3),
+            ..Case::base()
+        },
+    );
+    pair(
+        "Q2-P1 default mesh, Newmark",
+        &Case {
+            res: Resolution::default_q2(),
+            scheme: Scheme::AVERAGE_ACCELERATION,
+            ..Case::base()
+        },
+    );
+}
+
 fn group_scale() {
     println!("\n## larger scales (how much inertia would -17 % need?)");
     println!("| scale | rho (s L)^2 omega^2 eps / sigma0 | W* (J/kg) | change vs s = 1 | mean K density (J/m^3) |");
@@ -401,6 +422,9 @@ fn main() {
     }
     if want("scale") {
         group_scale();
+    }
+    if args.iter().any(|a| a == "fine") {
+        group_fine();
     }
     if args.iter().any(|a| a == "l2dt") {
         group_l2dt();
