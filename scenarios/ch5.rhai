@@ -386,7 +386,7 @@ md += "model cannot give -17 %: the inertial stress rho (s L)^2 omega^2 eps / si
 md += "1D mass-enhanced model (crates/muscle, N = 16) on a muscle of this length, 2 Hz, 5 %, slow fibres gives -0.5 %; on this ";
 md += "scenario's mesh W* falls by 17 % only near s = 12 (about 10 times the inertia). The largest numerical factor is the mesh: ";
 md += "-0.75 % on this level-1 mesh, -1.8 % at Q2 level 2 and -2.5 % at the default 9009-unknown mesh (the lab's size; alpha0 = 20, ";
-md += "backward Euler, dt = 0.01 s), a trend that flattens. On the coarse mesh half of the effect is backward Euler's numerical ";
+md += "backward Euler, dt = 0.01 s), a trend that flattens. On the coarse mesh most of the effect is backward Euler's numerical ";
 md += "damping (it halves with dt; Newmark reverses its sign). More cycles (cycles 2-6 agree to 1e-4) and tau_act (0.015-0.09 s) ";
 md += "change it by at most 1.5 points. The thesis's strain dependence has the shape of ours with a constant factor, which points ";
 md += "to a larger inertial number in the lab's code (an ingredient its text does not describe), not another mechanism. The ";
