@@ -2,56 +2,23 @@
 //! invariance of the non-dimensional outputs, P* ordering, the operating range, and Table 2.3
 //! under our model. Needs `dist/*.fmu` (`cargo xtask dist`, run by `tests/run_all.sh`).
 
+mod common;
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use musclesim::script::{run_file, ScriptOptions};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use common::num;
 
 /// Run the quick variant once per test binary; the output directory.
 fn out() -> &'static Path {
     static OUT: OnceLock<PathBuf> = OnceLock::new();
-    OUT.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("musclesim-ch2-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        let opts = ScriptOptions {
-            out_dir: dir.clone(),
-            base_dir: root(),
-            quick: true,
-            jobs: 2,
-            ..ScriptOptions::default()
-        };
-        run_file(&root().join("scenarios/ch2.rhai"), &opts).expect("scenarios/ch2.rhai --quick");
-        dir
-    })
+    OUT.get_or_init(|| common::run_quick_chapter("ch2", &["mtu.fmu", "oscillator.fmu"]))
 }
 
 /// A CSV written by the scenario as rows of column -> cell.
 fn csv(name: &str) -> Vec<HashMap<String, String>> {
-    let text = std::fs::read_to_string(out().join(name)).expect("csv written");
-    let mut lines = text.lines();
-    let head: Vec<String> = lines
-        .next()
-        .expect("header")
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    lines
-        .map(|l| {
-            head.iter()
-                .cloned()
-                .zip(l.split(',').map(str::to_owned))
-                .collect()
-        })
-        .collect()
-}
-
-fn num(row: &HashMap<String, String>, col: &str) -> f64 {
-    row[col].parse().unwrap_or(f64::NAN)
+    common::csv_rows(&out().join(name))
 }
 
 #[test]

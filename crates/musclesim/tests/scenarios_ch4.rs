@@ -1,48 +1,19 @@
 //! Chapter 4 scenario (issue 6, "Must show"): the quick variant of `scenarios/ch4.rhai` run
 //! through the library entry point; its `key_numbers.csv` is checked against the thesis.
 
+mod common;
+
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-
-use musclesim::script::{run_file, ScriptOptions};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use std::path::PathBuf;
 
 /// Runs a chapter script (quick) into a fresh directory and reads its key numbers.
 fn run_chapter(ch: &str) -> (PathBuf, HashMap<String, f64>) {
-    let root = root();
-    assert!(
-        root.join("dist/mtu.fmu").is_file(),
-        "dist/mtu.fmu is missing: run `cargo xtask dist` first (tests/run_all.sh does)"
-    );
-    let out = std::env::temp_dir().join(format!("musclesim-{ch}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let opts = ScriptOptions {
-        out_dir: out.clone(),
-        base_dir: root.clone(),
-        quick: true,
-        jobs: 2,
-        ..ScriptOptions::default()
-    };
-    run_file(&root.join(format!("scenarios/{ch}.rhai")), &opts)
-        .unwrap_or_else(|e| panic!("scenarios/{ch}.rhai failed: {e}"));
-    let text = std::fs::read_to_string(out.join(ch).join("key_numbers.csv")).expect("key numbers");
-    let mut rdr = csv::Reader::from_reader(text.as_bytes());
-    let mut map = HashMap::new();
-    for rec in rdr.records() {
-        let rec = rec.expect("csv row");
-        let v: f64 = rec[1].parse().unwrap_or(f64::NAN);
-        map.insert(rec[0].to_string(), v);
-    }
-    (out, map)
+    let out = common::run_quick_chapter(ch, &["mtu.fmu"]);
+    let k = common::key_numbers(&out, ch);
+    (out, k)
 }
 
-fn get(k: &HashMap<String, f64>, key: &str) -> f64 {
-    *k.get(key)
-        .unwrap_or_else(|| panic!("key number '{key}' missing"))
-}
+use common::key as get;
 
 #[test]
 fn chapter4_quick_scenario_reproduces_mass_effects_and_statistics() {

@@ -2,47 +2,13 @@
 //! on the coarse Q1-P0 mesh) run through the library entry point; its `key_numbers.csv` and
 //! `section.md` are checked.
 
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-
-use musclesim::script::{run_file, ScriptOptions};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
 
 #[test]
 fn chapter5_quick_scenario_mass_effects() {
-    let root = root();
-    assert!(
-        root.join("dist/continuum.fmu").is_file(),
-        "dist/continuum.fmu is missing: run `cargo xtask dist` first (tests/run_all.sh does)"
-    );
-    let out = std::env::temp_dir().join(format!("musclesim-ch5-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let opts = ScriptOptions {
-        out_dir: out.clone(),
-        base_dir: root.clone(),
-        quick: true,
-        jobs: 2,
-        ..ScriptOptions::default()
-    };
-    run_file(&root.join("scenarios/ch5.rhai"), &opts)
-        .unwrap_or_else(|e| panic!("scenarios/ch5.rhai failed: {e}"));
-    let text = std::fs::read_to_string(out.join("ch5/key_numbers.csv")).expect("key numbers");
-    let mut rdr = csv::Reader::from_reader(text.as_bytes());
-    let mut k = HashMap::new();
-    for rec in rdr.records() {
-        let rec = rec.expect("csv row");
-        k.insert(
-            rec[0].to_string(),
-            rec[1].parse::<f64>().unwrap_or(f64::NAN),
-        );
-    }
-    let get = |key: &str| -> f64 {
-        *k.get(key)
-            .unwrap_or_else(|| panic!("key number '{key}' missing"))
-    };
+    let out = common::run_quick_chapter("ch5", &["continuum.fmu"]);
+    let k = common::key_numbers(&out, "ch5");
+    let get = |name: &str| common::key(&k, name);
 
     // W* falls with scale (mean over beta0), more at 3.5 than at 2.5 ...
     let (m25, m35) = (

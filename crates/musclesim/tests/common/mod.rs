@@ -90,3 +90,72 @@ pub fn options(out: &Path) -> ScriptOptions {
 pub fn run(name: &str, src: &str, out: &Path) -> Result<script::ScriptOutcome, String> {
     script::run_source(name, src, &options(out)).map_err(|e| e.to_string())
 }
+
+/// Runs the quick variant of `scenarios/<ch>.rhai` into a fresh directory and returns it.
+/// `needs` are the FMUs under `dist/` the chapter loads (built by `cargo xtask dist`, which
+/// `tests/run_all.sh` runs first).
+pub fn run_quick_chapter(ch: &str, needs: &[&str]) -> PathBuf {
+    let root = root();
+    for f in needs {
+        assert!(
+            root.join("dist").join(f).is_file(),
+            "dist/{f} is missing: run `cargo xtask dist` first (tests/run_all.sh does)"
+        );
+    }
+    let out = std::env::temp_dir().join(format!("musclesim-{ch}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = ScriptOptions {
+        out_dir: out.clone(),
+        base_dir: root.clone(),
+        quick: true,
+        jobs: 2,
+        ..ScriptOptions::default()
+    };
+    script::run_file(&root.join(format!("scenarios/{ch}.rhai")), &opts)
+        .unwrap_or_else(|e| panic!("scenarios/{ch}.rhai --quick failed: {e}"));
+    out
+}
+
+/// A CSV file as rows of column -> cell (the scenarios write plain, unquoted CSV).
+pub fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{} not written: {e}", path.display()));
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    lines
+        .map(|l| {
+            head.iter()
+                .cloned()
+                .zip(l.split(',').map(str::to_owned))
+                .collect()
+        })
+        .collect()
+}
+
+/// A numeric cell (NaN if it does not parse).
+pub fn num(row: &std::collections::HashMap<String, String>, col: &str) -> f64 {
+    row[col].parse().unwrap_or(f64::NAN)
+}
+
+/// The chapter's `key_numbers.csv` (`key,value`; keys may be quoted) under `out/<ch>/`.
+pub fn key_numbers(out: &Path, ch: &str) -> std::collections::HashMap<String, f64> {
+    let text = std::fs::read_to_string(out.join(ch).join("key_numbers.csv")).expect("key numbers");
+    let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    rdr.records()
+        .map(|rec| {
+            let rec = rec.expect("csv row");
+            (rec[0].to_string(), rec[1].parse().unwrap_or(f64::NAN))
+        })
+        .collect()
+}
+
+/// One key number; panics naming the key if it is missing.
+pub fn key(k: &std::collections::HashMap<String, f64>, name: &str) -> f64 {
+    *k.get(name)
+        .unwrap_or_else(|| panic!("key number '{name}' missing"))
+}
