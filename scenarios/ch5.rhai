@@ -13,18 +13,29 @@
 // {15, 20, 25, 30} deg x s in {1, 2.5, 3.5} at e_max = 1, strain 5 %; at alpha0 = 20 deg
 // also e_max = 0.4 and strains 2.5 and 7.5 %.
 //
-// Mesh (documented reduction): the default Q2 mesh (9009 unknowns) needs about 2 min per
-// cycle per run on this machine, 84 min for the sweep: far beyond the 10-minute budget of
-// scenarios/all.rhai. The full variant uses the Q2-P1 level-1 mesh (4 x 2 x 1 x 1 elements,
-// 729 unknowns), the quick one the Q1-P0 level-1 mesh. docs/continuum.md gives the mesh
-// sensitivity of the W* mass effect (it does not change the verdicts) and the default-mesh
-// numbers from `cargo run --release -p continuum --example ch5`.
+// Mesh: `--set mesh=NAME` (NAME = quick, level1 or default). The main job (scenarios/all.rhai)
+// runs the level-1 Q2-P1 mesh (4 x 2 x 1 x 1 elements, 729 unknowns, about 1 min for the
+// sweep) to stay inside its 10-minute budget; --quick uses Q1-P0 level 1 (seconds). The
+// default Q2-P1 mesh (16 x 4 x 1 x 3 elements, 9009 unknowns, the lab's size) takes about
+// 40 s per cycle per run on an idle 2-core machine, 20-30 min for the sweep:
+//     cargo run --release -p musclesim -- run ch5 --set mesh=default
+// writes out/ch5_default_mesh/ and publishes it to docs/reproduction/ch5_default_mesh/, which
+// the main job then embeds in docs/reproduction.md next to the level-1 results.
 
 let Q = quick();
-let OUT = "ch5";
+let MESH_NAME = param("mesh", if Q { "quick" } else { "level1" });
+let DEFAULT_MESH = MESH_NAME == "default";
+let OUT = if DEFAULT_MESH { "ch5_default_mesh" } else { "ch5" };
 let FMU = fmu("dist/continuum.fmu");
-let ORDER = if Q { 1 } else { 2 };
-let MESH = if Q { "Q1-P0, refinement 1" } else { "Q2-P1, refinement 1 (729 displacement unknowns)" };
+let ORDER = 2;
+let REFINEMENT = 1;
+let MESH = "";
+switch MESH_NAME {
+    "quick" => { ORDER = 1; MESH = "Q1-P0, refinement 1 (150 displacement unknowns)"; }
+    "level1" => { MESH = "Q2-P1, refinement 1 (729 displacement unknowns)"; }
+    "default" => { REFINEMENT = 0; MESH = "the default Q2-P1 mesh, 16 x 4 x 1 x 3 elements (9009 displacement unknowns)"; }
+    _ => throw `parameter 'mesh': '${MESH_NAME}' is not one of quick, level1, default`
+}
 let PI = 3.141592653589793;
 
 let ALPHAS = [15.0, 20.0, 25.0, 30.0];
@@ -99,7 +110,7 @@ const ED_SHORT = ["aponeurosis", "muscle base", "muscle active", "muscle passive
 fn ch5_cycle(fmu, p) {
     let sys = system();
     sys.add("m", fmu, #{
-        scale: p.s, alpha0: p.alpha0, refinement: 1, element_order: p.order,
+        scale: p.s, alpha0: p.alpha0, refinement: p.refinement, element_order: p.order,
         time_scheme: "backward_euler", internal_step: 0.01
     });
     let l0 = sys.initial("m.rest_length");
@@ -152,11 +163,11 @@ fn ch5_cycle(fmu, p) {
 // the sweep
 
 let points = [];
-for a in ALPHAS { for s in SCALES { points.push(#{ alpha0: a, s: s, e: 0.05, emax: 1.0, order: ORDER }); } }
+for a in ALPHAS { for s in SCALES { points.push(#{ alpha0: a, s: s, e: 0.05, emax: 1.0, order: ORDER, refinement: REFINEMENT }); } }
 for s in SCALES {
-    points.push(#{ alpha0: 20.0, s: s, e: 0.05, emax: 0.4, order: ORDER });
-    points.push(#{ alpha0: 20.0, s: s, e: 0.025, emax: 1.0, order: ORDER });
-    points.push(#{ alpha0: 20.0, s: s, e: 0.075, emax: 1.0, order: ORDER });
+    points.push(#{ alpha0: 20.0, s: s, e: 0.05, emax: 0.4, order: ORDER, refinement: REFINEMENT });
+    points.push(#{ alpha0: 20.0, s: s, e: 0.025, emax: 1.0, order: ORDER, refinement: REFINEMENT });
+    points.push(#{ alpha0: 20.0, s: s, e: 0.075, emax: 1.0, order: ORDER, refinement: REFINEMENT });
 }
 let t0 = now_seconds();
 let runs = par_map(points, |p| ch5_cycle(FMU, p));
@@ -368,31 +379,51 @@ md += `mesh ${MESH}; backward Euler at dt = 0.01 s (the lab's scheme and step); 
 md += "(the start from rest makes cycle 1 differ from cycle 2 by up to " + fmt(ss, 1) + " %; cycles 2 to 6 agree to 1e-4, docs/continuum.md). Spec section 9 tolerance for reductions: ";
 md += "the thesis's sign and within max(2 points, 30 %); qualitative rows compare the direction.\n\n";
 md += cmp.markdown() + "\n";
-md += `W* at scale 1, alpha0 = 20 deg, 5 %, e_max 1: ${fmt(r1.w_star, 3)} J/kg. All runs: [ch5/runs.csv](ch5/runs.csv); `;
-md += "traces: `ch5/traces_alpha20_s*.csv`.\n\n";
-md += "Plots: [energy densities (Fig. 5.3)](ch5/fig5_3_energy_densities.svg), [s = 3.5 minus s = 1 (Fig. 5.4)](ch5/fig5_4_energy_difference_s3_5.svg), ";
-md += "[W* vs scale (Fig. 5.5A)](ch5/fig5_5a_w_star_vs_scale.svg), [relative W* (Fig. 5.5B)](ch5/fig5_5b_relative_w_star_vs_scale.svg), ";
-md += "[pennation (Fig. 5.6A)](ch5/fig5_6a_pennation.svg), [stretch (Fig. 5.6B)](ch5/fig5_6b_stretch.svg), ";
-md += "[relative W* by strain (Fig. 5.7)](ch5/fig5_7_relative_w_star_vs_strain.svg), [a_mid (Fig. 5.8)](ch5/fig5_8_a_mid.svg), ";
-md += "[accelerations vs scale (Fig. 5.9)](ch5/fig5_9_accel_vs_scale.svg), [accelerations vs strain (Fig. 5.10)](ch5/fig5_10_accel_vs_strain.svg).\n\n";
+md += `W* at scale 1, alpha0 = 20 deg, 5 %, e_max 1: ${fmt(r1.w_star, 3)} J/kg. All runs: [${OUT}/runs.csv](${OUT}/runs.csv); `;
+md += "traces: `" + OUT + "/traces_alpha20_s*.csv`.\n\n";
+let figs = [["energy densities (Fig. 5.3)", "fig5_3_energy_densities.svg"], ["s = 3.5 minus s = 1 (Fig. 5.4)", "fig5_4_energy_difference_s3_5.svg"],
+            ["W* vs scale (Fig. 5.5A)", "fig5_5a_w_star_vs_scale.svg"], ["relative W* (Fig. 5.5B)", "fig5_5b_relative_w_star_vs_scale.svg"],
+            ["pennation (Fig. 5.6A)", "fig5_6a_pennation.svg"], ["stretch (Fig. 5.6B)", "fig5_6b_stretch.svg"],
+            ["relative W* by strain (Fig. 5.7)", "fig5_7_relative_w_star_vs_strain.svg"], ["a_mid (Fig. 5.8)", "fig5_8_a_mid.svg"],
+            ["accelerations vs scale (Fig. 5.9)", "fig5_9_accel_vs_scale.svg"], ["accelerations vs strain (Fig. 5.10)", "fig5_10_accel_vs_strain.svg"]];
+let links = "";
+for f in figs { links += (if links == "" { "" } else { ", " }) + `[${f[0]}](${OUT}/${f[1]})`; }
+md += "Plots: " + links + ".\n\n";
 md += "**Assumptions** (docs/continuum.md lists every decision): Table 5.2 geometry with the slab thickness along the ";
 md += "aponeurosis normal; spec section 10 materials (Yeoh in the isochoric invariant, kappa = 1e7 Pa, sigma0 = 200 kPa, ";
 md += "edot0 = 5 1/s, the 1D library's Bezier curves); activation tau_act = 0.045 s, beta = 0.6 (Chapter 5 gives none); ";
 md += "fibre rate as the backward difference over the step; every run starts from the static passive equilibrium at rest; ";
-md += "W* = (trapezoidal -integral F_x dl over the second cycle) / (muscle + aponeurosis mass at 1060 kg/m^3); " + MESH + ", not the default 9009-unknown mesh (time budget).\n\n";
+md += "W* = (trapezoidal -integral F_x dl over the second cycle) / (muscle + aponeurosis mass at 1060 kg/m^3); mesh: " + MESH;
+if DEFAULT_MESH {
+    md += " (the lab's size, about 1e4 unknowns).\n\n";
+} else {
+    md += ", not the default 9009-unknown mesh (time budget of the main job; the default-mesh run is `musclesim run ch5 --set mesh=default`).\n\n";
+}
 md += "**Diagnosis of the mismatches** (measured in docs/continuum.md, section \"Chapter 5 mismatch\"): the W* mass effect ";
-md += "has the thesis's sign and its strain and excitation trends, but is 7-20 times smaller. With the spec's constants this ";
+md += "has the thesis's sign and its strain and excitation trends, but is several times smaller. With the spec's constants this ";
 md += "model cannot give -17 %: the inertial stress rho (s L)^2 omega^2 eps / sigma0 is only 4 % at s = 3.5; the thesis's own ";
-md += "1D mass-enhanced model (crates/muscle, N = 16) on a muscle of this length, 2 Hz, 5 %, slow fibres gives -0.5 %; on this ";
-md += "scenario's mesh W* falls by 17 % only near s = 12 (about 10 times the inertia). The largest numerical factor is the mesh: ";
-md += "-0.75 % on this level-1 mesh, -1.8 % at Q2 level 2 and -2.5 % at the default 9009-unknown mesh (the lab's size; alpha0 = 20, ";
+md += "1D mass-enhanced model (crates/muscle, N = 16) on a muscle of this length, 2 Hz, 5 %, slow fibres gives -0.5 %; on the ";
+md += "level-1 mesh W* falls by 17 % only near s = 12 (about 10 times the inertia). The largest numerical factor is the mesh: ";
+md += "-0.75 % on the level-1 mesh, -1.8 % at Q2 level 2 and -2.5 % at the default 9009-unknown mesh (the lab's size; alpha0 = 20, ";
 md += "backward Euler, dt = 0.01 s), a trend that flattens. On the coarse mesh most of the effect is backward Euler's numerical ";
 md += "damping (it halves with dt; Newmark reverses its sign). More cycles (cycles 2-6 agree to 1e-4) and tau_act (0.015-0.09 s) ";
 md += "change it by at most 1.5 points. The thesis's strain dependence has the shape of ours with a constant factor, which points ";
-md += "to a larger inertial number in the lab's code (an ingredient its text does not describe), not another mechanism. The ";
-md += "energy-distribution and acceleration trends with scale are effects of 0.1 % of the signal on this mesh and follow the same ";
-md += "diagnosis (their signs are not robust); the strain trends of the accelerations match. The thesis also says its kinetic ";
+md += "to a larger inertial number in the lab's code (an ingredient its text does not describe), not another mechanism. ";
+if DEFAULT_MESH {
+    md += "The energy-distribution and acceleration rows are small effects on this mesh too (compare the level-1 table); ";
+} else {
+    md += "The energy-distribution and acceleration trends with scale are effects of 0.1 % of the signal on this mesh and follow the same ";
+    md += "diagnosis (their signs are not robust: compare the default-mesh table); ";
+}
+md += "the thesis also says its kinetic ";
 md += "energy peaked at the shortest and longest lengths; ours peaks at mid-shortening and is 8-40 times smaller at the turning points.\n";
 write_text(`${OUT}/section.md`, md);
 write_text(`${OUT}/timing.txt`, `${points.len()} runs in ${fmt(t_sweep, 1)} s`);
-print(`ch5: ${points.len()} runs in ${fmt(t_sweep, 1)} s; W* change ${fmt(m25, 2)} % / ${fmt(m35, 2)} % (thesis -8.8 / -17.1)`);
+// The default-mesh run is published for the main job to embed (docs/reproduction/ch5_default_mesh/).
+if DEFAULT_MESH {
+    let files = ["section.md", "runs.csv", "key_numbers.csv", "timing.txt"];
+    for f in figs { files.push(f[1]); }
+    for s in SCALES { files.push(`traces_alpha20_s${s}.csv`); }
+    for f in files { publish(`${OUT}/${f}`, `reproduction/${OUT}/${f}`); }
+}
+print(`ch5 (${MESH_NAME} mesh): ${points.len()} runs in ${fmt(t_sweep, 1)} s; W* change ${fmt(m25, 2)} % / ${fmt(m35, 2)} % (thesis -8.8 / -17.1)`);

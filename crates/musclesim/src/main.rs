@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! musclesim                          # the main job: scenarios/all.rhai
-//! musclesim run <script> [--out DIR] [--quick] [--jobs N] [--verbose]
+//! musclesim run <script> [--out DIR] [--quick] [--jobs N] [--verbose] [--set NAME=VALUE]...
 //! musclesim list
 //! musclesim info <fmu>
 //! ```
@@ -69,6 +69,17 @@ struct RunOpts {
     /// Print every message the FMUs log.
     #[arg(long)]
     verbose: bool,
+    /// A script parameter, read in the script with `param(name, default)`; repeatable
+    /// (e.g. `--set mesh=default` for scenarios/ch5.rhai).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    set: Vec<(String, String)>,
+}
+
+fn parse_set(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_owned(), v.to_owned())),
+        _ => Err(format!("'{s}' is not NAME=VALUE")),
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -125,10 +136,19 @@ fn run(script: &Path, o: &RunOpts) -> Result<(), String> {
             .max(1),
         progress: true,
         verbose: o.verbose,
+        params: o.set.iter().cloned().collect(),
         ..ScriptOptions::default()
     };
     let t = std::time::Instant::now();
     let outcome = script::run_file(script, &opts).map_err(|e| e.to_string())?;
+    for name in opts.params.keys() {
+        if !outcome.params_read.contains(name) {
+            eprintln!(
+                "musclesim: warning: --set {name} was never read by {} (misspelt?)",
+                script.display()
+            );
+        }
+    }
     eprintln!(
         "musclesim: {} finished in {:.1} s; {} file(s) written under {}",
         script.display(),

@@ -92,3 +92,63 @@ fn list_shows_scenarios_with_their_first_comment() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("scenarios/all.rhai does not exist"), "{err}");
 }
+
+#[test]
+fn set_passes_typed_parameters_and_names_bad_ones() {
+    let dir = common::scratch("cli-set");
+    std::fs::write(
+        dir.join("p.rhai"),
+        "let m = param(\"mesh\", \"level1\");\nlet s = param(\"scale\", 1.0);\nlet n = param(\"n\", 3);\n\
+         let b = param(\"flag\", false);\nwrite_text(\"p.txt\", `${m} ${s * 2.0} ${n + 1} ${b}`);\n",
+    )
+    .unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", "p.rhai", "--out", "o", "--jobs", "1"];
+        args.extend_from_slice(extra);
+        musclesim(&args, &dir)
+    };
+    // Defaults, with the type of the default.
+    let (code, _, err) = run(&[]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("o/p.txt")).unwrap(),
+        "level1 2.0 4 false"
+    );
+    // Given values, converted to the default's type.
+    let (code, _, err) = run(&[
+        "--set",
+        "mesh=default",
+        "--set",
+        "scale=3.5",
+        "--set",
+        "n=10",
+        "--set",
+        "flag=true",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("o/p.txt")).unwrap(),
+        "default 7.0 11 true"
+    );
+    assert!(!err.contains("warning"), "{err}");
+    // A value of the wrong type names the parameter and the line.
+    let (code, _, err) = run(&["--set", "scale=big"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.starts_with(
+            "musclesim: error: p.rhai:2:9: parameter 'scale': 'big' is not a finite number"
+        ),
+        "{err}"
+    );
+    // Not NAME=VALUE: clap rejects it before the run.
+    let (code, _, err) = run(&["--set", "mesh"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("'mesh' is not NAME=VALUE"), "{err}");
+    // A parameter the script never reads is reported (a typo would otherwise pass silently).
+    let (code, _, err) = run(&["--set", "mseh=default"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning: --set mseh was never read by p.rhai"),
+        "{err}"
+    );
+}

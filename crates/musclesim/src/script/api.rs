@@ -58,11 +58,59 @@ pub(crate) fn engine(ctx: &Arc<Ctx>) -> Engine {
     e
 }
 
+/// `param(name, default)`: the value given with `--set name=value`, converted to the type of
+/// `default` (string, float, integer or bool), else `default`. A value that does not parse
+/// as that type is an error naming the parameter.
+fn parse_param(name: &str, given: Option<&str>, default: Dynamic) -> RhaiResult<Dynamic> {
+    let Some(v) = given else {
+        return Ok(default);
+    };
+    let bad = |kind: &str| {
+        rt(format!(
+            "parameter '{name}': '{v}' is not {kind} (--set {name}=...)"
+        ))
+    };
+    if default.is_string() {
+        Ok(Dynamic::from(v.to_owned()))
+    } else if default.is_float() {
+        match v.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(Dynamic::from_float(x)),
+            _ => bad("a finite number"),
+        }
+    } else if default.is_int() {
+        v.trim()
+            .parse::<i64>()
+            .map(Dynamic::from_int)
+            .or_else(|_| bad("an integer"))
+    } else if default.is_bool() {
+        match v.trim() {
+            "true" | "yes" | "1" => Ok(Dynamic::TRUE),
+            "false" | "no" | "0" => Ok(Dynamic::FALSE),
+            _ => bad("true or false"),
+        }
+    } else {
+        rt(format!(
+            "param('{name}', ..): the default must be a string, number or bool, not {}",
+            default.type_name()
+        ))
+    }
+}
+
 fn register_misc(e: &mut Engine, ctx: &Arc<Ctx>) {
     let c = ctx.clone();
     e.register_fn("quick", move || c.opts.quick);
     let c = ctx.clone();
     e.register_fn("jobs", move || c.opts.jobs as i64);
+    let c = ctx.clone();
+    e.register_fn(
+        "param",
+        move |name: &str, default: Dynamic| -> RhaiResult<Dynamic> {
+            if let Ok(mut read) = c.params_read.lock() {
+                read.insert(name.to_owned());
+            }
+            parse_param(name, c.opts.params.get(name).map(String::as_str), default)
+        },
+    );
     let c = ctx.clone();
     e.register_fn("out_dir", move || c.opts.out_dir.display().to_string());
     e.register_fn(

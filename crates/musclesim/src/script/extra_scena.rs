@@ -8,6 +8,9 @@
 //!   and the files it wrote, relative to the output directory and sorted.
 //! - `read_output(path)`: the text of a file below the output directory (e.g. a chapter's
 //!   `section.md`).
+//! - `read_input(path)`: the text of a file relative to the base directory (e.g. a section
+//!   published by an earlier on-demand run, `docs/reproduction/ch5_default_mesh/section.md`);
+//!   `input_exists(path)` says whether it is there.
 //! - `publish(src, dest)`: copy a file from below the output directory to
 //!   `<base>/docs/<dest>`. This is the one exception to the output sandbox and is limited to
 //!   the generated report: `dest` must be `reproduction.md` or lie below `reproduction/`
@@ -62,6 +65,9 @@ pub(crate) fn register(e: &mut Engine, ctx: &Arc<Ctx>) {
         let clock = std::time::Instant::now();
         let outcome = super::run_file(&full, &c.opts).or_else(|e| rt(e.to_string()))?;
         let seconds = clock.elapsed().as_secs_f64();
+        if let Ok(mut read) = c.params_read.lock() {
+            read.extend(outcome.params_read.iter().cloned());
+        }
         let mut files: Vec<String> = outcome
             .written
             .iter()
@@ -80,6 +86,16 @@ pub(crate) fn register(e: &mut Engine, ctx: &Arc<Ctx>) {
     let c = ctx.clone();
     e.register_fn("read_output", move |path: &str| -> RhaiResult<String> {
         let p = output_path(&c, path)?;
+        std::fs::read_to_string(&p).or_else(|e| rt(format!("{}: {e}", p.display())))
+    });
+
+    let c = ctx.clone();
+    e.register_fn("input_exists", move |path: &str| -> bool {
+        c.resolve_input(path).is_file()
+    });
+    let c = ctx.clone();
+    e.register_fn("read_input", move |path: &str| -> RhaiResult<String> {
+        let p = c.resolve_input(path);
         std::fs::read_to_string(&p).or_else(|e| rt(format!("{}: {e}", p.display())))
     });
 

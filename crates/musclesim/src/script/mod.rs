@@ -49,6 +49,9 @@ pub struct ScriptOptions {
     pub max_operations: u64,
     /// Echo every FMU log message to stderr.
     pub verbose: bool,
+    /// Named script parameters (`musclesim run ... --set name=value`); scripts read them
+    /// with `param(name, default)`.
+    pub params: std::collections::BTreeMap<String, String>,
 }
 
 impl Default for ScriptOptions {
@@ -61,6 +64,7 @@ impl Default for ScriptOptions {
             progress: false,
             max_operations: 500_000_000,
             verbose: false,
+            params: std::collections::BTreeMap::new(),
         }
     }
 }
@@ -73,6 +77,8 @@ pub(crate) struct Ctx {
     pub written: Mutex<Vec<PathBuf>>,
     pub partial: std::sync::atomic::AtomicUsize,
     pub pool: rayon::ThreadPool,
+    /// Names of the parameters the script (or a scenario it ran) asked for with `param`.
+    pub params_read: Mutex<std::collections::BTreeSet<String>>,
 }
 
 impl Ctx {
@@ -118,6 +124,9 @@ impl Ctx {
 pub struct ScriptOutcome {
     /// Files written (in the order first written).
     pub written: Vec<PathBuf>,
+    /// Parameter names the script (or a scenario it ran) read with `param`; a `--set` name
+    /// missing here was never used (a typo, or a parameter of another script).
+    pub params_read: std::collections::BTreeSet<String>,
 }
 
 /// Run the script file `path`.
@@ -140,6 +149,7 @@ pub fn run_source(file: &str, src: &str, opts: &ScriptOptions) -> Result<ScriptO
         written: Mutex::new(Vec::new()),
         partial: std::sync::atomic::AtomicUsize::new(0),
         pool,
+        params_read: Mutex::new(std::collections::BTreeSet::new()),
     });
     let engine = api::engine(&ctx);
     let ast = engine.compile(src).map_err(|e| {
@@ -155,7 +165,15 @@ pub fn run_source(file: &str, src: &str, opts: &ScriptOptions) -> Result<ScriptO
     let _ = ctx.ast.set(ast.clone());
     engine.run_ast(&ast).map_err(|e| script_error(file, &e))?;
     let written = ctx.written.lock().map(|w| w.clone()).unwrap_or_default();
-    Ok(ScriptOutcome { written })
+    let params_read = ctx
+        .params_read
+        .lock()
+        .map(|p| p.clone())
+        .unwrap_or_default();
+    Ok(ScriptOutcome {
+        written,
+        params_read,
+    })
 }
 
 /// Turn a Rhai error into `file:line:col: message`, reporting the innermost position and

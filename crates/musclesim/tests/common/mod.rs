@@ -83,6 +83,7 @@ pub fn options(out: &Path) -> ScriptOptions {
         progress: false,
         max_operations: 5_000_000,
         verbose: false,
+        ..ScriptOptions::default()
     }
 }
 
