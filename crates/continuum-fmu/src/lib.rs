@@ -134,7 +134,7 @@ pub mod vr {
 }
 
 /// Names accepted by the `time_scheme` parameter.
-pub const SCHEMES: [&str; 3] = ["backward_euler", "newmark", "quasi_static"];
+pub const SCHEMES: [&str; 4] = ["backward_euler", "newmark", "bdf2", "quasi_static"];
 
 /// The parameters of one instance.
 #[derive(Debug, Clone, PartialEq)]
@@ -194,6 +194,7 @@ impl Params {
         match self.time_scheme.as_str() {
             "backward_euler" => Ok(Scheme::BackwardEuler),
             "newmark" => Ok(Scheme::AVERAGE_ACCELERATION),
+            "bdf2" => Ok(Scheme::Bdf2),
             "quasi_static" => Ok(Scheme::QuasiStatic),
             other => Err(ModelError::error(format!(
                 "time_scheme '{other}' is not one of {}",
@@ -296,7 +297,8 @@ pub struct ContinuumFmu {
     probe: [f64; 3],
 }
 
-const PAYLOAD_VERSION: u8 = 1;
+/// Version 2 added the BDF2 history (`u_prev`, `v_prev`, `dt_prev`).
+const PAYLOAD_VERSION: u8 = 2;
 
 impl ContinuumFmu {
     /// A new instance at the start values.
@@ -538,7 +540,7 @@ impl Model for ContinuumFmu {
             Variable::integer(ELEMENT_ORDER, "element_order").parameter(Fixed).start(p.element_order).min(1.0).max(2.0)
                 .description("1 = Q1-P0 (mean dilatation), 2 = Q2-P1 (step-44)"),
             Variable::string(TIME_SCHEME, "time_scheme").parameter(Fixed).start(p.time_scheme.as_str())
-                .description("backward_euler (the lab's scheme), newmark (average acceleration) or quasi_static (no inertia)"),
+                .description("backward_euler (the lab's scheme), newmark (average acceleration), bdf2 (second order, damps unresolved modes) or quasi_static (no inertia)"),
             Variable::real(INTERNAL_STEP, "internal_step").parameter(Fixed).start(p.internal_step).unit("s").min(0.0)
                 .description("Largest internal time step; a communication step is split into equal steps no longer than this"),
             Variable::real(TAU_ACT, "tau_act").parameter(Fixed).start(p.tau_act).unit("s").min(0.0)
@@ -759,9 +761,12 @@ impl Model for ContinuumFmu {
                     &st.psi_act,
                     &st.s_act,
                     &st.reaction,
+                    &st.u_prev,
+                    &st.v_prev,
                 ] {
                     w.f64s(v);
                 }
+                w.f64(st.dt_prev);
                 let exc = sim.records.last().map_or(0.0, |r| r.excitation);
                 w.f64(exc);
             }
@@ -827,10 +832,11 @@ impl Model for ContinuumFmu {
             let be_kinetic_dissipation = r.f64().map_err(err)?;
             let dt_last = r.f64().map_err(err)?;
             let newton_total = r.u64().map_err(err)?;
-            let mut vecs = Vec::with_capacity(7);
-            for _ in 0..7 {
+            let mut vecs = Vec::with_capacity(9);
+            for _ in 0..9 {
                 vecs.push(r.f64s().map_err(err)?);
             }
+            let dt_prev = r.f64().map_err(err)?;
             let exc = r.f64().map_err(err)?;
             r.finish().map_err(err)?;
             let mut it = vecs.into_iter();
@@ -848,6 +854,9 @@ impl Model for ContinuumFmu {
                 external_work,
                 be_kinetic_dissipation,
                 dt_last,
+                u_prev: take(),
+                v_prev: take(),
+                dt_prev,
             };
             // Reuse the current discretisation when the parameters match (the mesh build
             // and the initial equilibrium are the expensive part).

@@ -200,11 +200,11 @@ fn work_loop_reproduces_the_library() {
 }
 
 /// Energy bookkeeping through the FMU: backward Euler dissipates (positive, percent level),
-/// Newmark keeps the residual two orders smaller.
+/// Newmark keeps the residual two orders smaller, BDF2 (second order, dissipative) lies between.
 #[test]
 fn dissipation_is_reported() {
     let mut d = Vec::new();
-    for scheme in ["backward_euler", "newmark"] {
+    for scheme in ["backward_euler", "newmark", "bdf2"] {
         let s = started(scheme, scheme, 1.0);
         let l0 = get(&s, vr::REST_LENGTH);
         for k in 0..50 {
@@ -221,12 +221,26 @@ fn dissipation_is_reported() {
     }
     assert!(d[0] > 0.01 && d[0] < 0.5, "backward Euler {}", d[0]);
     assert!(d[1].abs() < 0.01 * d[0], "Newmark {} vs BE {}", d[1], d[0]);
+    assert!(
+        d[2] > d[1].abs() && d[2] < 0.2 * d[0],
+        "BDF2 {} vs BE {}, Newmark {}",
+        d[2],
+        d[0],
+        d[1]
+    );
 }
 
 /// fmi2GetFMUstate / SetFMUstate and serialization give bit-identical continuations.
 #[test]
 fn state_get_set_and_serialize_are_exact() {
-    let s = started("st", "backward_euler", 1.0);
+    // BDF2 also carries the previous step's displacement and velocity in its state.
+    for scheme in ["backward_euler", "bdf2"] {
+        state_roundtrip(scheme);
+    }
+}
+
+fn state_roundtrip(scheme: &str) {
+    let s = started("st", scheme, 1.0);
     let l0 = get(&s, vr::REST_LENGTH);
     let h = 0.01;
     for k in 0..15 {
@@ -244,7 +258,7 @@ fn state_get_set_and_serialize_are_exact() {
     assert_eq!(s.set_state(state), OK, "{}", errors(&s.take_logs()));
     for (i, k) in (15..30).enumerate() {
         assert_eq!(drive(&s, l0, k as f64 * h, h), OK);
-        assert_eq!(outputs(&s), first[i], "restored state, step {k}");
+        assert_eq!(outputs(&s), first[i], "{scheme}: restored state, step {k}");
     }
     // Into a fresh instance (which rebuilds its discretisation from the payload).
     let other = started("other", "newmark", 2.5);
@@ -259,7 +273,11 @@ fn state_get_set_and_serialize_are_exact() {
     assert!((get(&other, vr::REST_LENGTH) - l0).abs() < 1e-15);
     for (i, k) in (15..30).enumerate() {
         assert_eq!(drive(&other, l0, k as f64 * h, h), OK);
-        assert_eq!(outputs(&other), first[i], "deserialized state, step {k}");
+        assert_eq!(
+            outputs(&other),
+            first[i],
+            "{scheme}: deserialized state, step {k}"
+        );
     }
 }
 

@@ -6,7 +6,8 @@
 //! cargo run --release -p continuum --example ch5_sensitivity -- GROUP...
 //! ```
 //!
-//! Groups: `scheme`, `cycles`, `tau`, `dt`, `mesh`, `default-mesh` (slow: ~10 min), `l2dt`
+//! Groups: `scheme`, `cycles`, `tau`, `dt`, `mesh`, `default-mesh` (slow: ~10 min),
+//! `default-dt` (the default mesh at half the step and with BDF2; slow: ~25 min), `l2dt`
 //! (Q2 level 2 at a smaller step and with Newmark, slow), `fine` (Q2 level 3; the default mesh
 //! with Newmark; slow), `scale`
 //! (larger scales, to measure how much inertia -17 % would need), `kinetic` (when in the
@@ -124,6 +125,21 @@ fn group_scheme() {
         },
     );
     pair(
+        "BDF2, 50 steps/cycle",
+        &Case {
+            scheme: Scheme::Bdf2,
+            ..Case::base()
+        },
+    );
+    pair(
+        "BDF2, 200 steps/cycle",
+        &Case {
+            scheme: Scheme::Bdf2,
+            steps: 200,
+            ..Case::base()
+        },
+    );
+    pair(
         "quasi-static (no inertia)",
         &Case {
             scheme: Scheme::QuasiStatic,
@@ -226,6 +242,34 @@ fn group_default_mesh() {
         &Case {
             res: Resolution::default_q2(),
             ..Case::base()
+        },
+    );
+}
+
+fn group_default_dt() {
+    println!("\n## default Q2 mesh: is its effect numerical? (time step and scheme; slow, ~25 min)");
+    header();
+    let d = Case {
+        res: Resolution::default_q2(),
+        ..Case::base()
+    };
+    pair(
+        "Q2-P1 default mesh, backward Euler, 100 steps/cycle",
+        &Case { steps: 100, ..d },
+    );
+    pair(
+        "Q2-P1 default mesh, BDF2, 50 steps/cycle",
+        &Case {
+            scheme: Scheme::Bdf2,
+            ..d
+        },
+    );
+    pair(
+        "Q2-P1 default mesh, BDF2, 100 steps/cycle",
+        &Case {
+            scheme: Scheme::Bdf2,
+            steps: 100,
+            ..d
         },
     );
 }
@@ -428,6 +472,9 @@ fn main() {
     }
     if args.iter().any(|a| a == "l2dt") {
         group_l2dt();
+    }
+    if args.iter().any(|a| a == "default-dt") {
+        group_default_dt();
     }
     if args.iter().any(|a| a == "default-mesh") {
         group_default_mesh();

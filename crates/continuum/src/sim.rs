@@ -10,6 +10,15 @@
 //! - [`Scheme::Newmark`] with `beta = 1/4, gamma = 1/2` (average acceleration, trapezoidal):
 //!   second order, no numerical dissipation for linear problems; the energy residual it
 //!   leaves is the quadrature error of the internal work (reported as dissipation).
+//! - [`Scheme::Bdf2`]: the second-order backward differentiation formula applied twice,
+//!   `v_{n+1} = D(u)`, `a_{n+1} = D(v)` with
+//!   `D(x) = [(1 + 2w)/(1 + w) (x_{n+1} - x_n) + w^2/(1 + w) (x_{n-1} - x_n)] / dt`,
+//!   `w = dt / dt_{n-1}` (variable step; the first step, which has no `x_{n-1}`, is a
+//!   backward-Euler step). Second order like Newmark, but it damps the mesh's
+//!   high-frequency modes (amplification -> 0 as `omega dt -> infinity`) while its damping of
+//!   the resolved motion falls as `(omega dt)^3` per step. Work and active energy use the
+//!   trapezoidal rule. (W* itself converges at first order in `dt` for every scheme: the
+//!   fibre rate is the backward difference over the step.)
 //! - [`Scheme::QuasiStatic`]: no inertia (for the scale-invariance check).
 
 use crate::analysis::{work, Fourier3};
@@ -34,6 +43,8 @@ pub enum Scheme {
         /// `gamma` (1/2 = no numerical damping).
         gamma: f64,
     },
+    /// Second-order backward differentiation (BDF2) in velocity and acceleration.
+    Bdf2,
     /// No inertia.
     QuasiStatic,
 }
@@ -221,6 +232,11 @@ pub struct Simulation {
     pub newton_total: usize,
     force_scale: f64,
     dt_last: f64,
+    /// `u_{n-1}`, `v_{n-1}` (the start of the last step) and that step's length, for
+    /// [`Scheme::Bdf2`]; empty before the first step.
+    u_prev: Vec<f64>,
+    v_prev: Vec<f64>,
+    dt_prev: f64,
 }
 
 impl Simulation {
@@ -251,6 +267,9 @@ impl Simulation {
             newton_total: 0,
             force_scale,
             dt_last: 1.0 / (protocol.frequency * protocol.steps_per_cycle as f64),
+            u_prev: Vec::new(),
+            v_prev: Vec::new(),
+            dt_prev: 0.0,
         };
         sim.static_solve(0.0, 0.0, 1)?;
         sim.qp_weight = sim.model.qp_weights();
@@ -299,6 +318,22 @@ impl Simulation {
                     .map(|i| self.v[i] + dt * ((1.0 - gamma) * self.a[i] + gamma * acc0[i]))
                     .collect();
                 (ca, gamma * dt * ca, acc0, vel0)
+            }
+            Scheme::Bdf2 if self.u_prev.len() == n && self.dt_prev > 0.0 => {
+                // D(x) = c0 (x_{n+1} - x_n) + c2 (x_{n-1} - x_n).
+                let w = dt / self.dt_prev;
+                let c0 = (1.0 + 2.0 * w) / ((1.0 + w) * dt);
+                let c2 = w * w / ((1.0 + w) * dt);
+                let vel0: Vec<f64> = (0..n).map(|i| c2 * (self.u_prev[i] - self.u[i])).collect();
+                let acc0 = (0..n)
+                    .map(|i| c0 * (vel0[i] - self.v[i]) + c2 * (self.v_prev[i] - self.v[i]))
+                    .collect();
+                (c0 * c0, c0, acc0, vel0)
+            }
+            // BDF2's start: one backward-Euler step.
+            Scheme::Bdf2 => {
+                let acc0 = self.v.iter().map(|v| -v / dt).collect();
+                (1.0 / (dt * dt), 1.0 / dt, acc0, vec![0.0; n])
             }
             Scheme::QuasiStatic => (0.0, 1.0 / dt, vec![0.0; n], vec![0.0; n]),
         }
@@ -544,6 +579,12 @@ impl Simulation {
         // Update kinematics.
         let n = self.u.len();
         let v_old = self.v.clone();
+        if matches!(self.scheme, Scheme::Bdf2) {
+            // The step's start becomes BDF2's x_{n-1} (the first step had none).
+            self.dt_prev = dt;
+            self.u_prev.clone_from(&u_n);
+            self.v_prev.clone_from(&v_old);
+        }
         for i in 0..n {
             let du = self.u[i] - u_n[i];
             self.a[i] = if inertia { ca * du + acc0[i] } else { 0.0 };
@@ -552,7 +593,7 @@ impl Simulation {
         // Energy account.
         let theta = match self.scheme {
             Scheme::BackwardEuler | Scheme::QuasiStatic => 1.0,
-            Scheme::Newmark { .. } => 0.5,
+            Scheme::Newmark { .. } | Scheme::Bdf2 => 0.5,
         };
         let mut w = 0.0;
         for c in &self.model.mesh.constraints {
@@ -598,6 +639,9 @@ impl Simulation {
             external_work: self.account.external_work,
             be_kinetic_dissipation: self.account.be_kinetic_dissipation,
             dt_last: self.dt_last,
+            u_prev: self.u_prev.clone(),
+            v_prev: self.v_prev.clone(),
+            dt_prev: self.dt_prev,
         }
     }
 
@@ -612,7 +656,9 @@ impl Simulation {
             && st.reaction.len() == ndof
             && st.lambda.len() == nqt
             && st.psi_act.len() == nqt
-            && st.s_act.len() == nqt;
+            && st.s_act.len() == nqt
+            && st.u_prev.len() == st.v_prev.len()
+            && (st.u_prev.is_empty() || st.u_prev.len() == ndof);
         if !ok_len {
             return Err(Error::Solver(
                 "state does not match the model's dimensions".into(),
@@ -624,6 +670,7 @@ impl Simulation {
             st.external_work,
             st.be_kinetic_dissipation,
             st.dt_last,
+            st.dt_prev,
         ]
         .iter()
         .chain(&st.u)
@@ -633,6 +680,8 @@ impl Simulation {
         .chain(&st.psi_act)
         .chain(&st.s_act)
         .chain(&st.reaction)
+        .chain(&st.u_prev)
+        .chain(&st.v_prev)
         .all(|x| x.is_finite());
         if !finite || st.dt_last <= 0.0 {
             return Err(Error::Solver("state contains non-finite values".into()));
@@ -651,6 +700,9 @@ impl Simulation {
             be_kinetic_dissipation: st.be_kinetic_dissipation,
         };
         self.dt_last = st.dt_last;
+        self.u_prev.clone_from(&st.u_prev);
+        self.v_prev.clone_from(&st.v_prev);
+        self.dt_prev = st.dt_prev;
         Ok(())
     }
 
@@ -785,6 +837,13 @@ pub struct SimState {
     pub be_kinetic_dissipation: f64,
     /// Length of the last step (s).
     pub dt_last: f64,
+    /// [`Scheme::Bdf2`] history: displacement at the start of the last step (empty before
+    /// the first step and for the other schemes, which do not keep it).
+    pub u_prev: Vec<f64>,
+    /// Velocity at the start of the last step (same length as `u_prev`).
+    pub v_prev: Vec<f64>,
+    /// Length of the step before the current one (s; 0 without history).
+    pub dt_prev: f64,
 }
 
 /// Results of one cycle.

@@ -69,7 +69,11 @@ fn element_tangent_matches_finite_differences() {
 /// Zero activation, no end motion: the pre-equilibrated state stays at rest.
 #[test]
 fn rest_state_stays_at_rest() {
-    for scheme in [Scheme::BackwardEuler, Scheme::AVERAGE_ACCELERATION] {
+    for scheme in [
+        Scheme::BackwardEuler,
+        Scheme::AVERAGE_ACCELERATION,
+        Scheme::Bdf2,
+    ] {
         let model = quick_model(20.0, 1.0, 1, 1);
         let mut p = Protocol::chapter5(0.0, 0.0);
         p.steps_per_cycle = 20;
@@ -320,8 +324,13 @@ fn end_force_converges_with_mesh_refinement() {
 /// (second order for average-acceleration Newmark, first order for backward Euler).
 #[test]
 fn energy_balance_over_a_cycle() {
-    for scheme in [Scheme::AVERAGE_ACCELERATION, Scheme::BackwardEuler] {
+    for scheme in [
+        Scheme::AVERAGE_ACCELERATION,
+        Scheme::BackwardEuler,
+        Scheme::Bdf2,
+    ] {
         let mut d = Vec::new();
+        let mut w = Vec::new();
         for steps in [50, 100, 200] {
             let model = quick_model(20.0, 2.5, 1, 1);
             let mut p = Protocol::chapter5(0.05, 1.0);
@@ -342,11 +351,26 @@ fn energy_balance_over_a_cycle() {
                 c.work
             );
             d.push(c.dissipation / c.external_work.abs());
+            w.push(c.work_specific);
         }
         let (r1, r2) = (d[0] / d[1], d[1] / d[2]);
-        println!("{scheme:?}: relative dissipation {d:?}, ratios {r1:.2} {r2:.2}");
+        // Convergence order of W* itself: ratio of successive differences (2 = first order,
+        // 4 = second order).
+        let rw = (w[0] - w[1]) / (w[1] - w[2]);
+        println!(
+            "{scheme:?}: relative dissipation {d:?}, ratios {r1:.2} {r2:.2}; W* {w:?}, difference ratio {rw:.2}"
+        );
         match scheme {
             Scheme::BackwardEuler => assert!(r1 > 1.6 && r2 > 1.6, "first order: {d:?}"),
+            // Second order in the inertia, but W* converges at first order for every scheme
+            // (the fibre rate is the lab's backward difference over the step; Newmark's
+            // ratio is 2.6): successive differences still shrink. Its dissipation (damping of
+            // the resolved motion plus the trapezoidal work quadrature) is a tenth of
+            // backward Euler's or less at every step.
+            Scheme::Bdf2 => assert!(
+                rw > 1.8 && d.iter().all(|&x| x > 0.0 && x < 0.01),
+                "BDF2: {d:?}, W* {w:?}"
+            ),
             // Trapezoidal in the potentials; the fibre rate is a backward difference, so the
             // observed order lies between 1 and 2. Already < 0.1 % of the work at dt = 0.01 s.
             _ => assert!(r1 > 1.6 && r2 > 1.6 && d[0].abs() < 1e-3, "Newmark: {d:?}"),
