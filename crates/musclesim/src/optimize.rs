@@ -22,7 +22,7 @@ pub struct Minimum {
 
 /// Brent's method (golden section with parabolic interpolation, as in Brent 1973, chapter 5,
 /// and `fminbound`): minimise `f` on `[lo, hi]` to an absolute tolerance `xtol` in `x`.
-pub fn brent<F>(mut f: F, lo: f64, hi: f64, xtol: f64, max_iter: usize) -> Result<Minimum>
+pub fn brent<F>(f: F, lo: f64, hi: f64, xtol: f64, max_iter: usize) -> Result<Minimum>
 where
     F: FnMut(f64) -> Result<f64>,
 {
@@ -34,96 +34,15 @@ where
     if xtol.is_nan() || xtol <= 0.0 {
         return Err(Error::Config(format!("xtol must be > 0, got {xtol}")));
     }
-    let golden = 0.5 * (3.0 - 5f64.sqrt());
-    let eps = f64::EPSILON.sqrt();
-    let (mut a, mut b) = (lo, hi);
-    let mut x = a + golden * (b - a);
-    let (mut w, mut v) = (x, x);
-    let mut fx = f(x)?;
-    let (mut fw, mut fv) = (fx, fx);
-    let mut evals = 1;
-    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
-    let mut iter = 0;
-    let mut converged = false;
-    while iter < max_iter {
-        let m = 0.5 * (a + b);
-        let tol1 = eps * x.abs() + xtol / 3.0;
-        let tol2 = 2.0 * tol1;
-        if (x - m).abs() <= tol2 - 0.5 * (b - a) {
-            converged = true;
-            break;
-        }
-        iter += 1;
-        let mut golden_step = true;
-        if e.abs() > tol1 {
-            // Parabola through x, w, v.
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            let e_old = e;
-            e = d;
-            if p.abs() < (0.5 * q * e_old).abs() && p > q * (a - x) && p < q * (b - x) {
-                d = p / q;
-                let u = x + d;
-                if u - a < tol2 || b - u < tol2 {
-                    d = if x < m { tol1 } else { -tol1 };
-                }
-                golden_step = false;
-            }
-        }
-        if golden_step {
-            e = if x < m { b - x } else { a - x };
-            d = golden * e;
-        }
-        let u = if d.abs() >= tol1 {
-            x + d
-        } else if d > 0.0 {
-            x + tol1
-        } else {
-            x - tol1
-        };
-        let fu = f(u)?;
-        evals += 1;
-        if fu <= fx {
-            if u < x {
-                b = x;
-            } else {
-                a = x;
-            }
-            v = w;
-            fv = fw;
-            w = x;
-            fw = fx;
-            x = u;
-            fx = fu;
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                v = w;
-                fv = fw;
-                w = u;
-                fw = fu;
-            } else if fu <= fv || v == x || v == w {
-                v = u;
-                fv = fu;
-            }
-        }
-    }
+    // fminbound's tolerance: sqrt(eps) |x| + xtol / 3.
+    let s =
+        musclestats::optimize::brent_search(f, lo, hi, f64::EPSILON.sqrt(), xtol / 3.0, max_iter)?;
     Ok(Minimum {
-        x: vec![x],
-        f: fx,
-        evaluations: evals,
-        iterations: iter,
-        converged,
+        x: vec![s.x],
+        f: s.fx,
+        evaluations: s.evaluations,
+        iterations: s.iterations,
+        converged: s.converged,
     })
 }
 

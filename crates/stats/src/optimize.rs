@@ -16,44 +16,59 @@ pub struct Minimum {
     pub evaluations: usize,
 }
 
-/// Brent's method (golden section with parabolic interpolation) for a minimum of `f` in `[a, b]`.
+/// What [`brent_search`] found: the best point, and whether the tolerance was met.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BrentSearch {
+    /// Best abscissa.
+    pub x: f64,
+    /// Function value there.
+    pub fx: f64,
+    /// Function evaluations (one before the first iteration, one per iteration).
+    pub evaluations: usize,
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Whether the interval shrank to the tolerance (rather than `max_iter` running out).
+    pub converged: bool,
+}
+
+/// Brent's method (golden section with parabolic interpolation; Brent 1973, chapter 5) for
+/// a minimum of `f` in `[a, b]`, the core shared by [`brent_minimize`] and the scenario
+/// engine's bounded optimiser (`musclesim::optimize::brent`).
 ///
-/// The interval must bracket a minimum (for a unimodal `f` any interval containing it does);
-/// the result is within `tol_rel * |x| + tol_abs` of a local minimiser. `f` may fail; the
-/// first error is returned.
-pub fn brent_minimize<F>(
+/// Stops when `|x - m| <= 2 tol - (b - a)/2` with `tol = tol_rel |x| + tol_abs` and `m` the
+/// interval's midpoint, or after `max_iter` iterations (then `converged` is false and the
+/// best point so far is returned). The caller checks the bracket (`a < b`, both finite);
+/// `f` may fail, and its first error is returned.
+pub fn brent_search<F, E>(
     mut f: F,
     a: f64,
     b: f64,
     tol_rel: f64,
     tol_abs: f64,
     max_iter: usize,
-) -> Result<Minimum>
+) -> std::result::Result<BrentSearch, E>
 where
-    F: FnMut(f64) -> Result<f64>,
+    F: FnMut(f64) -> std::result::Result<f64, E>,
 {
-    if !a.is_finite() || !b.is_finite() || a >= b {
-        return Err(StatsError::Optimization(format!(
-            "invalid bracket [{a}, {b}]"
-        )));
-    }
     let (mut lo, mut hi) = (a, b);
     let mut x = lo + CGOLD * (hi - lo);
     let (mut w, mut v) = (x, x);
     let mut fx = f(x)?;
     let (mut fw, mut fv) = (fx, fx);
     let (mut d, mut e) = (0.0_f64, 0.0_f64);
+    let done = |x: f64, fx: f64, iterations: usize, converged: bool| BrentSearch {
+        x,
+        fx,
+        evaluations: iterations + 1,
+        iterations,
+        converged,
+    };
     for iteration in 0..max_iter {
         let xm = 0.5 * (lo + hi);
         let tol1 = tol_rel * x.abs() + tol_abs;
         let tol2 = 2.0 * tol1;
         if (x - xm).abs() <= tol2 - 0.5 * (hi - lo) {
-            // One evaluation before the loop and one per completed iteration.
-            return Ok(Minimum {
-                x,
-                fx,
-                evaluations: iteration + 1,
-            });
+            return Ok(done(x, fx, iteration, true));
         }
         let mut golden = true;
         if e.abs() > tol1 {
@@ -118,9 +133,46 @@ where
             }
         }
     }
-    Err(StatsError::Optimization(format!(
-        "Brent minimisation did not converge in {max_iter} iterations (x = {x})"
-    )))
+    // The loop's last iteration may have met the tolerance without being checked.
+    let xm = 0.5 * (lo + hi);
+    let tol1 = tol_rel * x.abs() + tol_abs;
+    let converged = (x - xm).abs() <= 2.0 * tol1 - 0.5 * (hi - lo);
+    Ok(done(x, fx, max_iter, converged))
+}
+
+/// Brent's method (golden section with parabolic interpolation) for a minimum of `f` in `[a, b]`.
+///
+/// The interval must bracket a minimum (for a unimodal `f` any interval containing it does);
+/// the result is within `tol_rel * |x| + tol_abs` of a local minimiser. `f` may fail; the
+/// first error is returned. Not converging in `max_iter` iterations is an error.
+pub fn brent_minimize<F>(
+    f: F,
+    a: f64,
+    b: f64,
+    tol_rel: f64,
+    tol_abs: f64,
+    max_iter: usize,
+) -> Result<Minimum>
+where
+    F: FnMut(f64) -> Result<f64>,
+{
+    if !a.is_finite() || !b.is_finite() || a >= b {
+        return Err(StatsError::Optimization(format!(
+            "invalid bracket [{a}, {b}]"
+        )));
+    }
+    let s = brent_search(f, a, b, tol_rel, tol_abs, max_iter)?;
+    if !s.converged {
+        return Err(StatsError::Optimization(format!(
+            "Brent minimisation did not converge in {max_iter} iterations (x = {})",
+            s.x
+        )));
+    }
+    Ok(Minimum {
+        x: s.x,
+        fx: s.fx,
+        evaluations: s.evaluations,
+    })
 }
 
 /// Brent's root finder (bisection, secant and inverse quadratic interpolation) for `f(x) = 0`
@@ -208,6 +260,38 @@ where
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn search_reports_the_iteration_limit_and_passes_errors_through() {
+        let f = |x: f64| Ok::<f64, String>((x - 0.3).powi(2));
+        let s = brent_search(f, 0.0, 1.0, 1e-12, 1e-12, 3).unwrap();
+        assert!(!s.converged);
+        assert_eq!((s.iterations, s.evaluations), (3, 4));
+        assert!(s.x > 0.0 && s.x < 1.0 && s.fx < 0.1);
+        let s = brent_search(f, 0.0, 1.0, 1e-12, 1e-12, 100).unwrap();
+        assert!(s.converged && (s.x - 0.3).abs() < 1e-9, "{s:?}");
+        assert_eq!(s.evaluations, s.iterations + 1);
+        let mut calls = 0;
+        let e = brent_search(
+            |x: f64| {
+                calls += 1;
+                if calls == 3 {
+                    Err(format!("failed at {x}"))
+                } else {
+                    Ok(x * x)
+                }
+            },
+            -1.0,
+            1.0,
+            1e-9,
+            1e-9,
+            50,
+        )
+        .unwrap_err();
+        assert!(e.starts_with("failed at"), "{e}");
+        assert_eq!(calls, 3);
+        assert!(brent_minimize(|x| Ok(x * x), -1.0, 1.0, 1e-12, 1e-12, 2).is_err());
+    }
 
     #[test]
     fn minimises_a_shifted_quartic() {
