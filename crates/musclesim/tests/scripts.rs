@@ -148,3 +148,23 @@ if !quick() { throw "quick"; }
 "#;
     run("g.rhai", src, &out).unwrap();
 }
+
+/// `input_exists` / `read_input` read files relative to the base directory (the workspace
+/// root here), as `scenarios/all.rhai` does for the published default-mesh Chapter 5 section.
+#[test]
+fn inputs_are_read_relative_to_the_base_directory() {
+    let out = scratch("inputs");
+    let src = r#"
+if !input_exists("scenarios/ch5.rhai") { throw "ch5.rhai not found"; }
+if input_exists("scenarios/no-such-file.rhai") { throw "phantom file"; }
+let t = read_input("scenarios/ch5.rhai");
+if !t.contains("param(\"mesh\"") { throw "ch5.rhai does not read the mesh parameter"; }
+if param("mesh", "level1") != "level1" { throw "default not returned"; }
+read_input("scenarios/no-such-file.rhai");
+"#;
+    let err = run("in.rhai", src, &out).unwrap_err();
+    assert!(
+        err.starts_with("in.rhai:7:1: ") && err.contains("no-such-file.rhai"),
+        "{err}"
+    );
+}
