@@ -360,6 +360,11 @@ cmp.add(["W* change s = 2.5 vs 1, mean over beta0 (%)", "-8.8", fmt(m25, 2), fmt
 cmp.add(["W* change s = 3.5 vs 1, mean over beta0 (%)", "-17.1", fmt(m35, 2), fmt(m35 + 17.1, 2), verdict(-17.1, m35)]);
 cmp.add(["reduction smaller at beta0 22.7 than 11.5, s = 2.5 (points)", "2.7", fmt(db25, 2), fmt(db25 - 2.7, 2), verdict(2.7, db25)]);
 cmp.add(["reduction smaller at beta0 22.7 than 11.5, s = 3.5 (points)", "7.2", fmt(db35, 2), fmt(db35 - 7.2, 2), verdict(7.2, db35)]);
+let bseq = [];
+for a in ALPHAS { bseq.push(change(runs, a, 3.5, 0.05, 1.0)); }
+let bmono = bseq[0] < bseq[1] && bseq[1] < bseq[2] && bseq[2] < bseq[3];
+cmp.add(["reduction shrinks with every step in beta0 (s = 3.5; beta0 11.5 / 15.3 / 19.0 / 22.7, %)", "smaller at larger beta0",
+         `${fmt(bseq[0], 2)} / ${fmt(bseq[1], 2)} / ${fmt(bseq[2], 2)} / ${fmt(bseq[3], 2)}`, "-", yes_no(bmono)]);
 cmp.add(["W* change s = 3.5, strain 2.5 % (%)", "-8.3", fmt(st25, 2), fmt(st25 + 8.3, 2), verdict(-8.3, st25)]);
 cmp.add(["W* change s = 3.5, strain 5 % (%)", "-17.5", fmt(e10, 2), fmt(e10 + 17.5, 2), verdict(-17.5, e10)]);
 cmp.add(["W* change s = 3.5, strain 7.5 % (%)", "-34.5", fmt(st75, 2), fmt(st75 + 34.5, 2), verdict(-34.5, st75)]);
@@ -399,24 +404,34 @@ if DEFAULT_MESH {
 } else {
     md += ", not the default 9009-unknown mesh (time budget of the main job; the default-mesh run is `musclesim run ch5 --set mesh=default`).\n\n";
 }
+let factor = if m35 < 0.0 { -17.1 / m35 } else { 0.0 };
 md += "**Diagnosis of the mismatches** (measured in docs/continuum.md, section \"Chapter 5 mismatch\"): the W* mass effect ";
-md += "has the thesis's sign and its strain and excitation trends, but is several times smaller. With the spec's constants this ";
-md += "model cannot give -17 %: the inertial stress rho (s L)^2 omega^2 eps / sigma0 is only 4 % at s = 3.5; the thesis's own ";
-md += "1D mass-enhanced model (crates/muscle, N = 16) on a muscle of this length, 2 Hz, 5 %, slow fibres gives -0.5 %; on the ";
-md += "level-1 mesh W* falls by 17 % only near s = 12 (about 10 times the inertia). The largest numerical factor is the mesh: ";
-md += "-0.75 % on the level-1 mesh, -1.8 % at Q2 level 2 and -2.5 % at the default 9009-unknown mesh (the lab's size; alpha0 = 20, ";
-md += "backward Euler, dt = 0.01 s), a trend that flattens. On the coarse mesh most of the effect is backward Euler's numerical ";
-md += "damping (it halves with dt; Newmark reverses its sign). More cycles (cycles 2-6 agree to 1e-4) and tau_act (0.015-0.09 s) ";
-md += "change it by at most 1.5 points. The thesis's strain dependence has the shape of ours with a constant factor, which points ";
-md += "to a larger inertial number in the lab's code (an ingredient its text does not describe), not another mechanism. ";
+md += "has the thesis's sign and its strain and excitation trends";
+md += if bmono { " and its beta0 trend" } else { "" };
+md += `, but is ${fmt(factor, 0)} times smaller on this mesh (${fmt(m35, 2)} % against -17.1 % at s = 3.5). `;
+md += "With the spec's constants this model cannot give -17 %: the inertial stress rho (s L)^2 omega^2 eps / sigma0 is only ";
+md += "4 % at s = 3.5; the thesis's own 1D mass-enhanced model (crates/muscle, N = 16) on a muscle of this length, 2 Hz, 5 %, ";
+md += "slow fibres gives -0.5 %; on the level-1 mesh W* falls by 17 % only near s = 12 (about 10 times the inertia). ";
+md += "The largest numerical factor is the mesh: at alpha0 = 20 deg the s = 3.5 change is -0.75 % on the level-1 mesh, -1.8 % ";
+md += "at Q2 level 2 and -2.5 % at the default 9009-unknown mesh (the lab's size), a trend that flattens. On the level-1 mesh ";
+md += "most of the effect is backward Euler's numerical damping (it halves with dt; Newmark reverses its sign); on the default ";
+md += "mesh it is not: half the step gives -2.39 %, and the second-order, nearly energy-conserving BDF2 scheme -2.33 % and ";
+md += "-2.20 % at 50 and 100 steps per cycle. More cycles (cycles 2-6 agree to 1e-4) and tau_act (0.015-0.09 s) change it by at ";
+md += "most 1.5 points. The thesis's strain dependence has the shape of ours with a constant factor, which points to a larger ";
+md += "inertial number in the lab's code (an ingredient its text does not describe), not another mechanism. ";
 if DEFAULT_MESH {
-    md += "The energy-distribution and acceleration rows are small effects on this mesh too (compare the level-1 table); ";
+    md += `The energy-distribution rows are effects of ${fmt(pct(apo35, apo1), 2)} % (aponeurosis) and ${fmt(pct(base35, base1), 2)} % (base) `;
+    md += "of the densities, opposite to the thesis's. The mid-point ";
+    md += "acceleration rows have the opposite sign because the mid point's acceleration amplitude grows with scale here ";
+    md += `(a_max,mid ${fmt(r1.amax_mid, 2)} -> ${fmt(r35.amax_mid, 2)} 1/s^2 from s = 1 to 3.5 at alpha0 = 20 deg, against the end's fixed ${fmt(r1.amax_end, 2)}): our interpretation is that the `;
+    md += "tissue, driven below its lowest natural frequency, amplifies the end motion more as that frequency falls as 1/s; ";
+    md += "the thesis reports attenuation. ";
 } else {
-    md += "The energy-distribution and acceleration trends with scale are effects of 0.1 % of the signal on this mesh and follow the same ";
-    md += "diagnosis (their signs are not robust: compare the default-mesh table); ";
+    md += "The energy-distribution and acceleration trends with scale are effects of 0.1 % of the signal on this mesh and ";
+    md += "follow the same diagnosis (their signs are not robust: compare the default-mesh table). ";
 }
-md += "the thesis also says its kinetic ";
-md += "energy peaked at the shortest and longest lengths; ours peaks at mid-shortening and is 8-40 times smaller at the turning points.\n";
+md += "The thesis also says its kinetic energy peaked at the shortest and longest lengths; ours peaks at mid-shortening and is ";
+md += "8-40 times smaller at the turning points.\n";
 write_text(`${OUT}/section.md`, md);
 write_text(`${OUT}/timing.txt`, `${points.len()} runs in ${fmt(t_sweep, 1)} s`);
 // The default-mesh run is published for the main job to embed (docs/reproduction/ch5_default_mesh/).

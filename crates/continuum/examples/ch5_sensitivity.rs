@@ -247,7 +247,9 @@ fn group_default_mesh() {
 }
 
 fn group_default_dt() {
-    println!("\n## default Q2 mesh: is its effect numerical? (time step and scheme; slow, ~25 min)");
+    println!(
+        "\n## default Q2 mesh: is its effect numerical? (time step and scheme; slow, ~25 min)"
+    );
     header();
     let d = Case {
         res: Resolution::default_q2(),
