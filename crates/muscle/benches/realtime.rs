@@ -4,6 +4,7 @@
 //! muscle to steady state (not timed), then times 10 steady cycles (f = 1 Hz, u_max = 1,
 //! fast fibres, Table 2.3) at the default tolerances, single thread, and prints simulated
 //! seconds per wall second. Targets: root model >= 20000x, 16-mass chain at s = 1 >= 1000x.
+//! A name filter runs only the matching cases: `cargo bench -p muscle --bench realtime -- root`.
 use muscle::analysis::{run_cycles, CycleOptions};
 use muscle::chain::{Chain, EndCondition};
 use muscle::excitation::SquareWave;
@@ -73,9 +74,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|n| n.get())
             .unwrap_or(1)
     );
-    case("root model (massless) + oscillator", 0, 1.0, 20000.0)?;
-    case("16-mass chain, s = 1 + oscillator", 16, 1.0, 1000.0)?;
-    case("16-mass chain, s = 100 + oscillator", 16, 100.0, 0.0)?;
-    case("64-mass chain, s = 1 + oscillator", 64, 1.0, 0.0)?;
+    // Optional filter: `cargo bench -p muscle --bench realtime -- root` runs only the cases
+    // whose name contains "root" (for profiling one case).
+    let filter: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let cases: [(&str, usize, f64, f64); 4] = [
+        ("root model (massless) + oscillator", 0, 1.0, 20000.0),
+        ("16-mass chain, s = 1 + oscillator", 16, 1.0, 1000.0),
+        ("16-mass chain, s = 100 + oscillator", 16, 100.0, 0.0),
+        ("64-mass chain, s = 1 + oscillator", 64, 1.0, 0.0),
+    ];
+    for (name, n, s, target) in cases {
+        if filter.is_empty() || filter.iter().any(|f| name.contains(f.as_str())) {
+            case(name, n, s, target)?;
+        }
+    }
     Ok(())
 }
