@@ -10,7 +10,7 @@ use continuum::material::Materials;
 use continuum::mesh::{Geometry, Mesh, Resolution};
 use continuum::sim::{Protocol, Scheme, Simulation};
 use continuum_fmu::{vr, ContinuumFmu};
-use fmi2_testkit::{Fmu, LogRecord, Slave, DISCARD, ERROR, OK};
+use fmi2_testkit::{errors, Fmu, Slave, DISCARD, ERROR, OK};
 
 const PI: f64 = std::f64::consts::PI;
 
@@ -48,14 +48,6 @@ fn set_str(s: &Slave, r: u32, v: &str) -> i32 {
     let p = c.as_ptr();
     // SAFETY: valid component, one value reference and one NUL-terminated string.
     unsafe { (s.fmu.fmi2SetString)(s.c, &r, 1, &p) }
-}
-
-fn errors(logs: &[LogRecord]) -> String {
-    logs.iter()
-        .filter(|r| r.status >= ERROR)
-        .map(|r| r.message.clone())
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 /// Instantiated with the coarse Q1-P0 mesh, `scheme`, `scale`; initialized.

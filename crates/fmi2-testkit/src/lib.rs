@@ -148,6 +148,43 @@ impl LogEnv {
     }
 }
 
+/// The messages of the error and fatal records in `logs`, one per line (what a test
+/// searches for a reason).
+pub fn errors(logs: &[LogRecord]) -> String {
+    logs.iter()
+        .filter(|r| r.status >= ERROR)
+        .map(|r| r.message.clone())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A call that must be rejected: a label, the call (returning its FMI status) and a fragment
+/// its logged reason must contain.
+pub type Rejected = (&'static str, fn(&Slave<'_>) -> Status, &'static str);
+
+/// The contract every FMU built on `fmi2-slave` keeps for a rejected call, checked for each
+/// case on a fresh instance from `started` (initialized, in step mode): the call returns
+/// `fmi2Error`; every record it logs has the format `"%s"` and one of them contains the
+/// reason; in the error state `fmi2DoStep` is refused but `probe` (a Real) can still be
+/// read; and after `fmi2Reset` and a new initialization a step of `h` from 0 succeeds.
+pub fn check_rejected<'a>(cases: &[Rejected], started: impl Fn() -> Slave<'a>, probe: Vr, h: f64) {
+    for (what, call, reason) in cases {
+        let s = started();
+        s.take_logs();
+        assert_eq!(call(&s), ERROR, "{what}");
+        let logs = s.take_logs();
+        assert!(errors(&logs).contains(reason), "{what}: {logs:?}");
+        assert!(logs.iter().all(|r| r.format == "%s"), "{what}: {logs:?}");
+        assert_eq!(s.do_step(0.0, h), ERROR, "{what}: error state");
+        assert_eq!(s.get_real(&[probe]).0, OK, "{what}: inspection");
+        assert_eq!(s.reset(), OK, "{what}");
+        assert_eq!(s.setup(0.0, None), OK, "{what}");
+        assert_eq!(s.enter_init(), OK, "{what}");
+        assert_eq!(s.exit_init(), OK, "{what}");
+        assert_eq!(s.do_step(0.0, h), OK, "{what}: usable after reset");
+    }
+}
+
 /// The C logger (compiled and loaded on first use; panics if no C compiler is available).
 pub fn c_logger() -> Logger {
     static LOGGER: OnceLock<(Library, Logger)> = OnceLock::new();

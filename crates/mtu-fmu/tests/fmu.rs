@@ -5,7 +5,7 @@ use std::ffi::{c_int, CStr, CString};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use fmi2_testkit::{Fmu, LogRecord, Slave, Vr, DISCARD, ERROR, FATAL, OK};
+use fmi2_testkit::{check_rejected, errors, Fmu, Rejected, Slave, Vr, DISCARD, ERROR, FATAL, OK};
 use mtu_fmu::input::{hermite, InputTrack};
 use mtu_fmu::{vr, MtuFmu};
 use muscle::chain::{Chain, EndCondition, Motion};
@@ -109,14 +109,6 @@ fn get(s: &Slave, r: u32) -> f64 {
     let (st, v) = s.get_real(&[r]);
     assert_eq!(st, OK, "get vr {r}: {:?}", s.take_logs());
     v[0]
-}
-
-fn errors(logs: &[LogRecord]) -> String {
-    logs.iter()
-        .filter(|r| r.status >= ERROR)
-        .map(|r| r.message.clone())
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 /// Every Real output (value references from the model's own table).
@@ -769,8 +761,7 @@ fn tendon_massless_and_history_configurations_run() {
 
 #[test]
 fn bad_input_gets_the_right_status_and_a_logged_reason() {
-    type Case = (&'static str, fn(&Slave) -> i32, &'static str);
-    let cases: &[Case] = &[
+    let cases: &[Rejected] = &[
         (
             "NaN excitation",
             |s| s.set_real(&[vr::EXCITATION], &[f64::NAN]),
@@ -880,21 +871,7 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
             "is of type Real, not Boolean",
         ),
     ];
-    for (what, call, reason) in cases {
-        let s = started(&[]);
-        s.take_logs();
-        assert_eq!(call(&s), ERROR, "{what}");
-        let logs = s.take_logs();
-        assert!(errors(&logs).contains(reason), "{what}: {logs:?}");
-        assert!(logs.iter().all(|r| r.format == "%s"));
-        // the error state allows inspection and Reset; afterwards the instance is usable
-        assert!(s.get_real(&[vr::FORCE]).0 == OK, "{what}");
-        assert_eq!(s.reset(), OK);
-        assert_eq!(s.setup(0.0, None), OK);
-        assert_eq!(s.enter_init(), OK);
-        assert_eq!(s.exit_init(), OK);
-        assert_eq!(s.do_step(0.0, H), OK, "{what}: usable after reset");
-    }
+    check_rejected(cases, || started(&[]), vr::FORCE, H);
     // a step too long to integrate is discarded before anything changes
     let s = started(&[]);
     assert_eq!(s.set_debug_logging(true, &[]), OK);

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use fmi2_testkit::{Fmu, LogRecord, Slave, DISCARD, ERROR, FATAL, OK};
+use fmi2_testkit::{check_rejected, errors, Fmu, Rejected, Slave, DISCARD, ERROR, FATAL, OK};
 use oscillator_fmu::{vr, Oscillator};
 
 fn so_path() -> PathBuf {
@@ -58,14 +58,6 @@ fn outputs(s: &Slave) -> [u64; 3] {
     let (st, v) = s.get_real(&[vr::POSITION, vr::VELOCITY, vr::ACCELERATION]);
     assert_eq!(st, OK);
     [v[0].to_bits(), v[1].to_bits(), v[2].to_bits()]
-}
-
-fn errors(logs: &[LogRecord]) -> String {
-    logs.iter()
-        .filter(|r| r.status >= ERROR)
-        .map(|r| r.message.clone())
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 /// Root-scale defaults (critically damped).
@@ -462,8 +454,7 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
     .expect("rejected");
     assert!(errors(&e).contains("GUID mismatch"));
 
-    type Case = (&'static str, fn(&Slave) -> i32, &'static str);
-    let cases: &[Case] = &[
+    let cases: &[Rejected] = &[
         (
             "NaN force",
             |s| s.set_real(&[vr::FORCE], &[f64::NAN]),
@@ -540,22 +531,7 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
             "is not an input",
         ),
     ];
-    for (what, call, reason) in cases {
-        let s = started(&[]);
-        s.take_logs();
-        assert_eq!(call(&s), ERROR, "{what}");
-        let logs = s.take_logs();
-        assert!(errors(&logs).contains(reason), "{what}: {logs:?}");
-        assert!(logs.iter().all(|r| r.format == "%s"));
-        // the error state allows inspection and Reset; afterwards the instance is usable
-        assert_eq!(s.do_step(0.0, 1e-3), ERROR, "{what}: error state");
-        assert!(s.get_real(&[vr::POSITION]).0 == OK);
-        assert_eq!(s.reset(), OK);
-        assert_eq!(s.setup(0.0, None), OK);
-        assert_eq!(s.enter_init(), OK);
-        assert_eq!(s.exit_init(), OK);
-        assert_eq!(s.do_step(0.0, 1e-3), OK, "{what}: usable after reset");
-    }
+    check_rejected(cases, || started(&[]), vr::POSITION, 1e-3);
     // DoStep before initialization: illegal call sequence, state unchanged
     let s = new_slave("early");
     assert_eq!(s.do_step(0.0, 1e-3), ERROR);
