@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="continuum" guid="{23b4a296-48fc-0a9c-3a32-9e636ec5ac6d}" description="3D dynamic finite-strain continuum muscle model of thesis Chapter 5 (u-p-J Q2-P1/Q1-P0, Yeoh base, Hill fibres, aponeuroses, implicit dynamics): prescribed end position and excitation in, end force, energies and probe accelerations out" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="continuum" guid="{08490980-d018-4cc5-fbcf-55afe96d9e14}" description="3D dynamic finite-strain continuum muscle model of thesis Chapter 5 (u-p-J Q2-P1/Q1-P0, Yeoh base, Hill fibres, aponeuroses, implicit dynamics): prescribed end position and excitation in, end force, energies and probe accelerations out" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="continuum" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -167,7 +167,7 @@
       <Integer min="1" max="2" start="2"/>
     </ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="time_scheme" valueReference="45" description="backward_euler (the lab&apos;s scheme), newmark (average acceleration) or quasi_static (no inertia)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="time_scheme" valueReference="45" description="backward_euler (the lab&apos;s scheme), newmark (average acceleration), bdf2 (second order, damps unresolved modes) or quasi_static (no inertia)" causality="parameter" variability="fixed" initial="exact">
       <String start="backward_euler"/>
     </ScalarVariable>
     <!-- index 31 -->
