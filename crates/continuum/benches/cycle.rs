@@ -1,7 +1,7 @@
 //! Benchmark: one 2 Hz cycle (0.5 s simulated) of the Chapter 5 model at the default Q2 mesh
 //! (16 x 4 x 1 x 3 elements, ~9e3 displacement unknowns), alpha0 = 20 deg, scale 1, strain
 //! 5 %, e_max = 1, dt = 0.01 s. Run with `cargo bench -p continuum --bench cycle`.
-//! Optional arguments: `--scheme newmark`, `--steps N` (steps per cycle), `--level R` (Q2 mesh
+//! Optional arguments: `--scheme newmark` or `--scheme bdf2`, `--steps N` (steps per cycle), `--level R` (Q2 mesh
 //! `Resolution::level(R)` instead of the default), `--q1`.
 
 use continuum::fem::Model;
@@ -18,6 +18,7 @@ fn main() -> continuum::Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let scheme = match arg(&args, "--scheme").as_deref() {
         Some("newmark") => Scheme::AVERAGE_ACCELERATION,
+        Some("bdf2") => Scheme::Bdf2,
         _ => Scheme::BackwardEuler,
     };
     let steps: usize = arg(&args, "--steps")

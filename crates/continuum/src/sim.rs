@@ -568,9 +568,20 @@ impl Simulation {
         let u_n = self.u.clone();
         let reaction_n = self.reaction.clone();
         let (ca, cv, acc0, vel0) = self.kinematics(dt);
-        // Predictor: constant velocity; then the prescribed end.
+        // Predictor, then the prescribed end: `u_n + dt v_n + c dt^2 a_n`, i.e. constant
+        // acceleration in the scheme's own update: backward Euler has
+        // `u_{n+1} = u_n + dt v_n + dt^2 a_{n+1}` (c = 1), BDF2 the Taylor value (c = 1/2).
+        // Measured on the Q2 level-2 cycle: 257 -> 192 (BE) and 232 -> 191 (BDF2) Newton
+        // iterations against constant velocity (c = 0); c = 1/2 for BE or 1 for BDF2 is worse.
+        // Newmark keeps c = 0: its accelerations carry the undamped mesh modes, and
+        // extrapolating them makes Newton diverge.
+        let c_acc = match self.scheme {
+            Scheme::BackwardEuler => 1.0,
+            Scheme::Bdf2 => 0.5,
+            Scheme::Newmark { .. } | Scheme::QuasiStatic => 0.0,
+        };
         for &d in &self.model.free {
-            self.u[d] += dt * self.v[d];
+            self.u[d] += dt * self.v[d] + c_acc * dt * dt * self.a[d];
         }
         self.apply_constraints(motion);
         self.t = t1;
