@@ -127,7 +127,7 @@ for ch in chapters {
     if !body.ends_with("\n") { body += "\n"; }
     body += "\n";
     // Chapter 5 at the default mesh: published by the on-demand run
-    // `musclesim run ch5 --set mesh=default` (20-30 min), embedded here when present.
+    // `musclesim run ch5 --set mesh=default` (15-30 min), embedded here when present.
     let dm = "docs/reproduction/ch5_default_mesh/section.md";
     if ch.n == 5 && !quick() && input_exists(dm) {
         let md = read_input(dm);
@@ -145,7 +145,7 @@ for ch in chapters {
         counts.add(["5 (default mesh)", "reproduced (on-demand run)", rows.len(), n_ok, n_bad]);
         body += "### Chapter 5 at the default mesh\n\n";
         body += "The same sweep on the default 9009-unknown Q2-P1 mesh (the lab's size), from the on-demand run ";
-        body += "`cargo run --release -p musclesim -- run ch5 --set mesh=default` (20-30 min on 2 idle cores), which publishes ";
+        body += "`cargo run --release -p musclesim -- run ch5 --set mesh=default` (15 min on 2 idle cores), which publishes ";
         body += "`docs/reproduction/ch5_default_mesh/`; the main job embeds that section as it is (re-run it after changing the model).\n\n";
         body += md;
         if !body.ends_with("\n") { body += "\n"; }

@@ -17,7 +17,7 @@
 // runs the level-1 Q2-P1 mesh (4 x 2 x 1 x 1 elements, 729 unknowns, about 1 min for the
 // sweep) to stay inside its 10-minute budget; --quick uses Q1-P0 level 1 (seconds). The
 // default Q2-P1 mesh (16 x 4 x 1 x 3 elements, 9009 unknowns, the lab's size) takes about
-// 40 s per cycle per run on an idle 2-core machine, 20-30 min for the sweep:
+// 30-40 s per cycle per run on an idle 2-core machine, 15 min for the sweep:
 //     cargo run --release -p musclesim -- run ch5 --set mesh=default
 // writes out/ch5_default_mesh/ and publishes it to docs/reproduction/ch5_default_mesh/, which
 // the main job then embeds in docs/reproduction.md next to the level-1 results.
