@@ -297,7 +297,7 @@ pub struct ContinuumFmu {
     probe: [f64; 3],
 }
 
-/// Version 2 added the BDF2 history (`u_prev`, `v_prev`, `dt_prev`).
+/// Version 2 added the BDF2 history (`u_prev`, `v_prev`; its `dt_{n-1}` is `dt_last`).
 const PAYLOAD_VERSION: u8 = 2;
 
 impl ContinuumFmu {
@@ -766,7 +766,6 @@ impl Model for ContinuumFmu {
                 ] {
                     w.f64s(v);
                 }
-                w.f64(st.dt_prev);
                 let exc = sim.records.last().map_or(0.0, |r| r.excitation);
                 w.f64(exc);
             }
@@ -836,7 +835,6 @@ impl Model for ContinuumFmu {
             for _ in 0..9 {
                 vecs.push(r.f64s().map_err(err)?);
             }
-            let dt_prev = r.f64().map_err(err)?;
             let exc = r.f64().map_err(err)?;
             r.finish().map_err(err)?;
             let mut it = vecs.into_iter();
@@ -856,7 +854,6 @@ impl Model for ContinuumFmu {
                 dt_last,
                 u_prev: take(),
                 v_prev: take(),
-                dt_prev,
             };
             // Reuse the current discretisation when the parameters match (the mesh build
             // and the initial equilibrium are the expensive part).

@@ -231,12 +231,12 @@ pub struct Simulation {
     /// Total Newton iterations.
     pub newton_total: usize,
     force_scale: f64,
+    /// Length of the last step (for BDF2 the `dt_{n-1}` of the next one).
     dt_last: f64,
-    /// `u_{n-1}`, `v_{n-1}` (the start of the last step) and that step's length, for
-    /// [`Scheme::Bdf2`]; empty before the first step.
+    /// `u_{n-1}`, `v_{n-1}` (the start of the last step), for [`Scheme::Bdf2`]; empty before
+    /// the first step.
     u_prev: Vec<f64>,
     v_prev: Vec<f64>,
-    dt_prev: f64,
 }
 
 impl Simulation {
@@ -269,7 +269,6 @@ impl Simulation {
             dt_last: 1.0 / (protocol.frequency * protocol.steps_per_cycle as f64),
             u_prev: Vec::new(),
             v_prev: Vec::new(),
-            dt_prev: 0.0,
         };
         sim.static_solve(0.0, 0.0, 1)?;
         sim.qp_weight = sim.model.qp_weights();
@@ -301,11 +300,24 @@ impl Simulation {
         }
     }
 
-    /// Kinematic coefficients: `acc = ca (u - u_n) + acc0`, `vel = cv (u - u_n) + vel0`.
+    /// Kinematic coefficients: `acc = ca (u - u_n) + acc0`, `vel = cv (u - u_n) + vel0`
+    /// (called before `dt_last` takes the new step's length).
     fn kinematics(&self, dt: f64) -> (f64, f64, Vec<f64>, Vec<f64>) {
         let n = self.u.len();
         match self.scheme {
-            Scheme::BackwardEuler => {
+            Scheme::Bdf2 if self.u_prev.len() == n => {
+                // D(x) = c0 (x_{n+1} - x_n) + c2 (x_{n-1} - x_n), w = dt / dt_{n-1}.
+                let w = dt / self.dt_last;
+                let c0 = (1.0 + 2.0 * w) / ((1.0 + w) * dt);
+                let c2 = w * w / ((1.0 + w) * dt);
+                let vel0: Vec<f64> = (0..n).map(|i| c2 * (self.u_prev[i] - self.u[i])).collect();
+                let acc0 = (0..n)
+                    .map(|i| c0 * (vel0[i] - self.v[i]) + c2 * (self.v_prev[i] - self.v[i]))
+                    .collect();
+                (c0 * c0, c0, acc0, vel0)
+            }
+            // Also BDF2's start (no x_{n-1} yet).
+            Scheme::BackwardEuler | Scheme::Bdf2 => {
                 let acc0 = self.v.iter().map(|v| -v / dt).collect();
                 (1.0 / (dt * dt), 1.0 / dt, acc0, vec![0.0; n])
             }
@@ -318,22 +330,6 @@ impl Simulation {
                     .map(|i| self.v[i] + dt * ((1.0 - gamma) * self.a[i] + gamma * acc0[i]))
                     .collect();
                 (ca, gamma * dt * ca, acc0, vel0)
-            }
-            Scheme::Bdf2 if self.u_prev.len() == n && self.dt_prev > 0.0 => {
-                // D(x) = c0 (x_{n+1} - x_n) + c2 (x_{n-1} - x_n).
-                let w = dt / self.dt_prev;
-                let c0 = (1.0 + 2.0 * w) / ((1.0 + w) * dt);
-                let c2 = w * w / ((1.0 + w) * dt);
-                let vel0: Vec<f64> = (0..n).map(|i| c2 * (self.u_prev[i] - self.u[i])).collect();
-                let acc0 = (0..n)
-                    .map(|i| c0 * (vel0[i] - self.v[i]) + c2 * (self.v_prev[i] - self.v[i]))
-                    .collect();
-                (c0 * c0, c0, acc0, vel0)
-            }
-            // BDF2's start: one backward-Euler step.
-            Scheme::Bdf2 => {
-                let acc0 = self.v.iter().map(|v| -v / dt).collect();
-                (1.0 / (dt * dt), 1.0 / dt, acc0, vec![0.0; n])
             }
             Scheme::QuasiStatic => (0.0, 1.0 / dt, vec![0.0; n], vec![0.0; n]),
         }
@@ -562,12 +558,12 @@ impl Simulation {
             });
         }
         let p = self.protocol;
-        self.dt_last = dt;
         let t1 = self.t + dt;
         self.activation = p.activation.exact(u_exc, self.activation, dt);
         let u_n = self.u.clone();
         let reaction_n = self.reaction.clone();
         let (ca, cv, acc0, vel0) = self.kinematics(dt);
+        self.dt_last = dt;
         // Predictor, then the prescribed end: `u_n + dt v_n + c dt^2 a_n`, i.e. constant
         // acceleration in the scheme's own update: backward Euler has
         // `u_{n+1} = u_n + dt v_n + dt^2 a_{n+1}` (c = 1), BDF2 the Taylor value (c = 1/2).
@@ -592,7 +588,6 @@ impl Simulation {
         let v_old = self.v.clone();
         if matches!(self.scheme, Scheme::Bdf2) {
             // The step's start becomes BDF2's x_{n-1} (the first step had none).
-            self.dt_prev = dt;
             self.u_prev.clone_from(&u_n);
             self.v_prev.clone_from(&v_old);
         }
@@ -652,7 +647,6 @@ impl Simulation {
             dt_last: self.dt_last,
             u_prev: self.u_prev.clone(),
             v_prev: self.v_prev.clone(),
-            dt_prev: self.dt_prev,
         }
     }
 
@@ -681,7 +675,6 @@ impl Simulation {
             st.external_work,
             st.be_kinetic_dissipation,
             st.dt_last,
-            st.dt_prev,
         ]
         .iter()
         .chain(&st.u)
@@ -713,7 +706,6 @@ impl Simulation {
         self.dt_last = st.dt_last;
         self.u_prev.clone_from(&st.u_prev);
         self.v_prev.clone_from(&st.v_prev);
-        self.dt_prev = st.dt_prev;
         Ok(())
     }
 
@@ -853,8 +845,6 @@ pub struct SimState {
     pub u_prev: Vec<f64>,
     /// Velocity at the start of the last step (same length as `u_prev`).
     pub v_prev: Vec<f64>,
-    /// Length of the step before the current one (s; 0 without history).
-    pub dt_prev: f64,
 }
 
 /// Results of one cycle.
