@@ -56,55 +56,24 @@ fn verdict(thesis, ours) {
 }
 fn yes_no(b) { if b { "match" } else { "**mismatch**" } }
 
-// Least-squares fit of x(t) = c0 + sum_k (a_k cos k w t + b_k sin k w t), k = 1..3, by the
-// normal equations (7 x 7, Gaussian elimination with partial pivoting).
-fn fourier3(ts, xs, w) {
-    let n = 7;
-    let a = [];
-    for i in 0..n { let row = []; for j in 0..(n + 1) { row.push(0.0); } a.push(row); }
-    for m in 0..ts.len() {
-        let t = ts[m];
-        let phi = [1.0];
-        for k in 1..4 { let kf = k.to_float(); phi.push((kf * w * t).cos()); phi.push((kf * w * t).sin()); }
-        for i in 0..n {
-            for j in 0..n { a[i][j] += phi[i] * phi[j]; }
-            a[i][n] += phi[i] * xs[m];
-        }
-    }
-    for c in 0..n {
-        let p = c;
-        for r in (c + 1)..n { if a[r][c].abs() > a[p][c].abs() { p = r; } }
-        let tmp = a[c]; a[c] = a[p]; a[p] = tmp;
-        for r in 0..n {
-            if r != c {
-                let f = a[r][c] / a[c][c];
-                for j in c..(n + 1) { a[r][j] -= f * a[c][j]; }
-            }
-        }
-    }
-    let coef = [];
-    for i in 0..n { coef.push(a[i][n] / a[i][i]); }
-    coef
-}
-// Second derivative of the fit on 1000 points of one period: [max, min, series].
-fn fourier_accel(coef, w, t0) {
-    let amax = -1e300; let amin = 1e300; let ser = [];
-    for i in 0..1000 {
-        let t = t0 + i.to_float() * (2.0 * 3.141592653589793 / w) / 1000.0;
-        let acc = 0.0;
-        for k in 1..4 {
-            let kw = k.to_float() * w;
-            acc -= kw * kw * (coef[2 * k - 1] * (kw * t).cos() + coef[2 * k] * (kw * t).sin());
-        }
-        if acc > amax { amax = acc; }
-        if acc < amin { amin = acc; }
-        ser.push(acc);
-    }
-    [amax, amin, ser]
+// Second derivative of the 3-harmonic least-squares fit of x(t) (harmonic_fit, the
+// musclestats::harmonic fit that the continuum library uses too) on 1000 points of one period
+// from ts[0]: [max, min, series].
+fn fit_accel(ts, xs, w) {
+    let f = harmonic_fit(ts, xs, w);
+    let ext = f.acceleration_extrema(ts[0], 1000);
+    let ser = [];
+    for i in 0..1000 { ser.push(f.acceleration(ts[0] + i.to_float() * (2.0 * 3.141592653589793 / w) / 1000.0)); }
+    [ext[0], ext[1], ser]
 }
 
-const ED = ["energy_density_aponeurosis", "energy_density_muscle_base", "energy_density_muscle_active",
-          "energy_density_muscle_passive", "energy_density_muscle_volumetric", "energy_density_kinetic"];
+// The six energy-density outputs of the continuum FMU (a function, so that ch5_cycle, which
+// par_map runs on worker engines, sees them too).
+fn energy_densities() {
+    ["energy_density_aponeurosis", "energy_density_muscle_base", "energy_density_muscle_active",
+     "energy_density_muscle_passive", "energy_density_muscle_volumetric", "energy_density_kinetic"]
+}
+const ED = energy_densities();
 const ED_SHORT = ["aponeurosis", "muscle base", "muscle active", "muscle passive", "muscle volumetric", "kinetic"];
 
 fn ch5_cycle(fmu, p) {
@@ -121,10 +90,9 @@ fn ch5_cycle(fmu, p) {
     sys.connect("length", "m.mtu_length");
     sys.connect("u", "m.excitation");
     sys.step(0.01);
-    let rec = ["m.probe_position", "m.fibre_stretch", "m.pennation_angle", "m.activation",
-               "m.energy_density_aponeurosis", "m.energy_density_muscle_base", "m.energy_density_muscle_active",
-               "m.energy_density_muscle_passive", "m.energy_density_muscle_volumetric", "m.energy_density_kinetic",
-               "m.dissipated_energy"];
+    let rec = ["m.probe_position", "m.fibre_stretch", "m.pennation_angle", "m.activation"];
+    for name in energy_densities() { rec.push("m." + name); }
+    rec.push("m.dissipated_energy");
     let c = steady(sys, #{
         period: 0.5, force: "m.force", length: "m.muscle_length",
         mass: mass, min_cycles: 2, max_cycles: 2, keep_going: true, record: rec
@@ -140,18 +108,16 @@ fn ch5_cycle(fmu, p) {
         if i == n - 1 && n > 1 && (t[i] - t[0] - 0.5).abs() < 1e-9 { break; }
         ts.push(t[i]); xm.push(pm[i] / mid0); xe.push(lm[i] / l0);
     }
-    let fm = fourier_accel(fourier3(ts, xm, w), w, ts[0]);
-    let fe = fourier_accel(fourier3(ts, xe, w), w, ts[0]);
+    let fm = fit_accel(ts, xm, w);
+    let fe = fit_accel(ts, xe, w);
     let r = #{ alpha0: p.alpha0, s: p.s, e: p.e, emax: p.emax, ok: c.ok, error: c.error,
                w_star: c.w_star, work: c.work, mass: mass, history: c.work_history,
                amax_mid: fm[0], amin_mid: fm[1], amax_end: fe[0], amin_end: fe[1],
                t: t, a_mid: fm[2], length_hat: lm.map(|x| x / l0) };
-    let ed = ["energy_density_aponeurosis", "energy_density_muscle_base", "energy_density_muscle_active",
-              "energy_density_muscle_passive", "energy_density_muscle_volumetric", "energy_density_kinetic"];
-    for k in 0..6 {
-        let v = c.get("m." + ed[k]);
-        r[ed[k]] = v;
-        r["mean_" + ed[k]] = mean(v);
+    for name in energy_densities() {
+        let v = c.get("m." + name);
+        r[name] = v;
+        r["mean_" + name] = mean(v);
     }
     r.stretch = c.get("m.fibre_stretch");
     r.pennation = c.get("m.pennation_angle");

@@ -168,3 +168,28 @@ read_input("scenarios/no-such-file.rhai");
         "{err}"
     );
 }
+
+/// `harmonic_fit` (musclestats::harmonic::Fourier3) from a script: the acceleration of a
+/// sampled 3-harmonic signal, and a clear error for unusable samples.
+#[test]
+fn harmonic_fit_recovers_the_acceleration() {
+    let out = scratch("harmonic");
+    let src = r#"
+let w = 4.0 * 3.141592653589793;
+let ts = []; let xs = [];
+for k in 0..50 { let t = k.to_float() * 0.01; ts.push(t); xs.push(0.3 + 0.01 * (w * t).sin() - 0.002 * (2.0 * w * t).cos()); }
+let f = harmonic_fit(ts, xs, w);
+let t = 0.123;
+let exact = -w * w * 0.01 * (w * t).sin() + 4.0 * w * w * 0.002 * (2.0 * w * t).cos();
+if (f.acceleration(t) - exact).abs() > 1e-9 { throw `acceleration ${f.acceleration(t)} vs ${exact}`; }
+if (f.value(t) - (0.3 + 0.01 * (w * t).sin() - 0.002 * (2.0 * w * t).cos())).abs() > 1e-12 { throw "value"; }
+let e = f.acceleration_extrema(0.0, 1000);
+if !(e[0] > 0.0 && e[1] < 0.0 && e[0] >= f.acceleration(t)) { throw `extrema ${e}`; }
+harmonic_fit([0.0, 0.1], [1.0], w);
+"#;
+    let err = run("h.rhai", src, &out).unwrap_err();
+    assert!(
+        err.starts_with("h.rhai:12:1: ") && err.contains("at least 7"),
+        "{err}"
+    );
+}

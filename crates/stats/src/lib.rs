@@ -21,6 +21,7 @@ pub mod data;
 pub mod design;
 pub mod dist;
 pub mod error;
+pub mod harmonic;
 pub mod inference;
 pub mod lmm;
 pub mod optimize;

@@ -18,6 +18,7 @@ use crate::fmu::Fmu;
 use crate::optimize::{brent, differential_evolution, DeOptions, Minimum};
 use crate::signal::Signal;
 use crate::system::{simulate, Algorithm, RunResult, Simulation, SystemSpec, Trace};
+use musclestats::harmonic::Fourier3;
 
 /// A loaded FMU as seen by scripts.
 #[derive(Debug, Clone)]
@@ -45,7 +46,8 @@ pub(crate) fn engine(ctx: &Arc<Ctx>) -> Engine {
         .register_type_with_name::<SystemSpec>("System")
         .register_type_with_name::<RunResult>("Run")
         .register_type_with_name::<Cycle>("Cycle")
-        .register_type_with_name::<Table>("Table");
+        .register_type_with_name::<Table>("Table")
+        .register_type_with_name::<Fourier3>("HarmonicFit");
 
     register_misc(&mut e, ctx);
     register_fmu(&mut e, ctx);
@@ -97,6 +99,35 @@ fn parse_param(name: &str, given: Option<&str>, default: Dynamic) -> RhaiResult<
 }
 
 fn register_misc(e: &mut Engine, ctx: &Arc<Ctx>) {
+    // The 3-harmonic least-squares fit of thesis Chapter 5 (musclestats::harmonic).
+    e.register_fn(
+        "harmonic_fit",
+        |t: Dynamic, x: Dynamic, omega: Dynamic| -> RhaiResult<Fourier3> {
+            let (t, x) = (floats(&t, "harmonic_fit times")?, floats(&x, "harmonic_fit values")?);
+            let omega = num(&omega, "harmonic_fit omega")?;
+            if t.len() != x.len() || t.len() < 7 || !(omega.is_finite() && omega > 0.0) {
+                return rt(format!(
+                    "harmonic_fit needs as many times as values (at least 7) and omega > 0, got {} times, {} values, omega {omega}",
+                    t.len(),
+                    x.len()
+                ));
+            }
+            Fourier3::fit(omega, &t, &x)
+                .map_or_else(|| rt("harmonic_fit: the samples do not determine the 7 coefficients"), Ok)
+        },
+    );
+    e.register_fn("value", |f: &mut Fourier3, t: f64| f.value(t));
+    e.register_fn("acceleration", |f: &mut Fourier3, t: f64| f.acceleration(t));
+    e.register_fn(
+        "acceleration_extrema",
+        |f: &mut Fourier3, t0: f64, n: i64| -> RhaiResult<Array> {
+            if n < 1 {
+                return rt("acceleration_extrema needs n >= 1");
+            }
+            let (mx, mn) = f.acceleration_extrema(t0, n as usize);
+            Ok(vec![Dynamic::from_float(mx), Dynamic::from_float(mn)])
+        },
+    );
     let c = ctx.clone();
     e.register_fn("quick", move || c.opts.quick);
     let c = ctx.clone();
