@@ -926,8 +926,8 @@ impl Simulation {
                 self.stats.repetitions += 1;
             }
             let mut change: f64 = 0.0;
+            let inputs = Arc::clone(&self.inputs);
             for i in 0..n {
-                let inputs = Arc::clone(&self.inputs);
                 let conns = &inputs[i].1;
                 let mut polys = Vec::with_capacity(conns.len());
                 let mut zoh = Vec::with_capacity(conns.len());
