@@ -36,16 +36,7 @@ fn chapter5_quick_scenario_mass_effects() {
         "K(3.5)/K(1) = {ratio} (s^2 = 12.25)"
     );
 
-    let md = std::fs::read_to_string(out.join("ch5/section.md")).expect("section");
+    let md = common::read_section(&out, "ch5");
     assert!(md.contains("| quantity | thesis | ours | difference | verdict |"));
-    for link in md.split("](").skip(1) {
-        let target = link.split(')').next().unwrap_or("");
-        if target.starts_with("ch5/") {
-            assert!(
-                out.join(target).is_file(),
-                "section.md links to missing {target}"
-            );
-        }
-    }
     let _ = std::fs::remove_dir_all(&out);
 }

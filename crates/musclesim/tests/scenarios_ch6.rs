@@ -57,13 +57,7 @@ fn chapter6_quick_scenario_efficiency_falls_with_mass_and_kt_has_an_interior_max
     assert!(get(&k, "sens_mass_s1_pct").abs() < 0.01);
     assert!(get(&k, "sens_undamped_ref_s10_pct") < -3.0);
 
-    let md = std::fs::read_to_string(out.join("ch6/section.md")).expect("section.md");
+    let md = common::read_section(&out, "ch6");
     assert!(md.starts_with("## Chapter 6"));
-    for link in md.split("](").skip(1) {
-        let target = link.split(')').next().unwrap_or("");
-        if target.ends_with(".svg") {
-            assert!(out.join(target).is_file(), "linked plot {target} missing");
-        }
-    }
     let _ = std::fs::remove_dir_all(&out);
 }

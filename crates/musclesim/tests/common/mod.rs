@@ -160,3 +160,21 @@ pub fn key(k: &std::collections::HashMap<String, f64>, name: &str) -> f64 {
     *k.get(name)
         .unwrap_or_else(|| panic!("key number '{name}' missing"))
 }
+
+/// `out/<ch>/section.md`, after checking that every file it links (a plot, or anything
+/// under `<ch>/`) was written.
+pub fn read_section(out: &Path, ch: &str) -> String {
+    let path = out.join(ch).join("section.md");
+    let md = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{} not written: {e}", path.display()));
+    for link in md.split("](").skip(1) {
+        let target = link.split(')').next().unwrap_or("");
+        if target.ends_with(".svg") || target.starts_with(&format!("{ch}/")) {
+            assert!(
+                out.join(target).is_file(),
+                "{ch}/section.md links to missing {target}"
+            );
+        }
+    }
+    md
+}
