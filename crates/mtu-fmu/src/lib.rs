@@ -1079,6 +1079,7 @@ impl Model for MtuFmu {
                 atol: r.f64().map_err(state_err)?,
                 h_max: r.f64().map_err(state_err)?,
                 h_init: r.f64().map_err(state_err)?,
+                ..Default::default()
             };
             let snap = r.bytes().map_err(state_err)?;
             let cfg = Config {

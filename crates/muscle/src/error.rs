@@ -37,6 +37,17 @@ pub enum Error {
         /// Diagnosis.
         message: String,
     },
+    /// One integration call used up its step budget ([`crate::integrate::Tolerances::max_steps`])
+    /// before reaching its end time: the inputs demand more work than a call may take.
+    #[error("integration stopped at t = {t:e} s before t = {t_end:e} s: step budget of {steps} steps used up")]
+    StepBudget {
+        /// Time of the last accepted step.
+        t: f64,
+        /// Requested end time.
+        t_end: f64,
+        /// The budget that was used up.
+        steps: u64,
+    },
     /// An input (excitation, prescribed position) is not finite or out of range.
     #[error("invalid input `{name}` = {value}: {allowed}")]
     InvalidInput {

@@ -70,6 +70,11 @@ pub struct Tolerances {
     pub h_max: f64,
     /// Step used after a (re)start (s).
     pub h_init: f64,
+    /// Most step attempts (accepted and rejected) one `advance_to` call may make; past it the
+    /// call fails with [`crate::Error::StepBudget`], the integrator left at its last accepted
+    /// step. Bounds the work of one call whatever the inputs. A limit of the caller, not
+    /// part of the integrator's state: snapshots do not store it.
+    pub max_steps: u64,
 }
 
 impl Default for Tolerances {
@@ -79,9 +84,14 @@ impl Default for Tolerances {
             atol: 1e-6,
             h_max: 0.05,
             h_init: 1e-5,
+            max_steps: DEFAULT_MAX_STEPS,
         }
     }
 }
+
+/// Default of [`Tolerances::max_steps`]: far above what any smooth interval of this
+/// project's models needs (a 0.5 s cycle of the 64-mass chain takes a few thousand steps).
+pub const DEFAULT_MAX_STEPS: u64 = 200_000;
 
 /// Counters, for benchmarks and diagnostics.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -388,6 +398,7 @@ impl Radau5 {
             atol: r.f64("atol")?,
             h_max: r.f64("h_max")?,
             h_init: r.f64("h_init")?,
+            max_steps: self.tol.max_steps,
         };
         self.t = r.f64("t")?;
         self.h = r.f64("h")?;
@@ -517,6 +528,7 @@ impl Radau5 {
         } = work;
         let mut reject_streak = 0u32;
         let mut last_rejected = false;
+        let mut attempts = 0u64;
 
         while self.t < t_end {
             let remaining = t_end - self.t;
@@ -536,6 +548,14 @@ impl Radau5 {
                 return Err(crate::Error::Integration {
                     t: self.t,
                     message: format!("step size underflow (h = {h:e})"),
+                });
+            }
+            attempts += 1;
+            if attempts > self.tol.max_steps {
+                return Err(crate::Error::StepBudget {
+                    t: self.t,
+                    t_end,
+                    steps: self.tol.max_steps,
                 });
             }
 
@@ -879,6 +899,7 @@ mod tests {
                 atol: 1e-9,
                 h_max: 1.0,
                 h_init: 1e-4,
+                ..Default::default()
             };
             let mut r = Radau5::new(&sys, 0.0, vec![0.0, 0.0], vec![0.0], tol);
             for k in 1..=10 {
@@ -894,6 +915,34 @@ mod tests {
             assert!((r.q()[0] - (1.0 - t.cos())).abs() < 1e-7);
             assert!(r.stats().accepted < 2000, "{:?}", r.stats());
         }
+    }
+
+    /// A call that needs more steps than `max_steps` fails with `StepBudget` at its last
+    /// accepted step; a fresh budget then lets the next call finish the interval.
+    #[test]
+    fn step_budget_bounds_one_call() {
+        let sys = Pr { lambda: 1.0 };
+        let tol = Tolerances {
+            rtol: 1e-9,
+            atol: 1e-9,
+            h_max: 1e-3,
+            max_steps: 50,
+            ..Default::default()
+        };
+        let mut r = Radau5::new(&sys, 0.0, vec![0.0, 0.0], vec![0.0], tol);
+        match r.advance_to(&sys, 1.0) {
+            Err(crate::Error::StepBudget { t, t_end, steps }) => {
+                assert_eq!(steps, 50);
+                assert_eq!(t_end, 1.0);
+                assert!(t > 0.0 && t < 0.06, "stopped at t = {t}");
+                assert_eq!(r.t(), t);
+            }
+            other => panic!("expected a step-budget error, got {other:?}"),
+        }
+        assert!(r.stats().accepted + r.stats().rejected <= 50);
+        let t_stop = r.t();
+        r.advance_to(&sys, t_stop + 0.02)
+            .unwrap_or_else(|e| panic!("{e}"));
     }
 
     /// Van der Pol in Hairer's stiff scaling (eps = 1e-6) on [0, 2]: compare against a tight-tolerance run.
@@ -936,6 +985,7 @@ mod tests {
                 atol: rtol,
                 h_max: 1.0,
                 h_init: 1e-6,
+                ..Default::default()
             };
             let mut r = Radau5::new(&Vdp, 0.0, vec![2.0, -0.66], vec![], tol);
             r.advance_to(&Vdp, 2.0).unwrap();
