@@ -475,7 +475,7 @@ md += `${n_runs} co-simulations (${evals_total} in the duty searches), ${steps} 
 md += "\n\n";
 md += cmp.markdown();
 md += "\nTolerances: reductions as spec section 9 (same sign, within max(2 pp, 30 % of the thesis value)); ";
-md += "absolute values within 10 % (our choice); D within 0.05 (our choice); control P* within 2 % (issue 6).\n\n";
+md += "absolute values within 10 %, D within 0.05, control P* within 2 % (our choices).\n\n";
 
 md += "### Diagnoses\n\n";
 md += `- **Peak shortening velocity** (ours ${fmt(peak_v, 3)} v0 vs 0.11): our number is the peak of -v/(l0 edot0) over the steady cycle. `;

@@ -1,4 +1,4 @@
-"""OpenSim 4.6 cross-check of our U10 and B04 metabolic models (issue 7).
+"""OpenSim 4.6 cross-check of our U10 and B04 metabolic models.
 
 Our models are the pure functions `muscle::metabolics::{u10, b04}`, evaluated through the
 example `crates/muscle/examples/metabolic_rates.rs` (CSV in, CSV out). OpenSim's are

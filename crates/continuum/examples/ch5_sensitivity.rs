@@ -1,4 +1,4 @@
-//! Chapter 5 mismatch diagnosis (issue 8): how the W* mass effect (s = 3.5 vs s = 1) responds
+//! Chapter 5 mismatch diagnosis: how the W* mass effect (s = 3.5 vs s = 1) responds
 //! to the numerical and modelling choices that the thesis leaves open. Every row is a measured
 //! run; nothing is fitted. `docs/continuum.md` section "Chapter 5 mismatch" tabulates the output.
 //!

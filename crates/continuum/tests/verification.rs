@@ -1,4 +1,4 @@
-//! Verification tests of the continuum model (issue 8 "must show").
+//! Verification tests of the continuum model.
 #![allow(clippy::needless_range_loop)]
 
 use continuum::fem::{Model, StepData};

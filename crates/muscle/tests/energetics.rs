@@ -1,4 +1,4 @@
-//! Metabolic energy integrated along simulations (issue 3): the cumulative energies are the
+//! Metabolic energy integrated along simulations: the cumulative energies are the
 //! integrals of the reported rates, the segment sum reduces to the whole-muscle evaluation,
 //! the net mechanical power integrates to the work at the end, and the Chapter 6 result:
 //! with mass (s = 100) the efficiency `eta_abs` of the sinusoidal motor cycle is lower than

@@ -1,4 +1,4 @@
-//! The history-dependent element (spec section 7, issue 3): the Chapter 3 control condition
+//! The history-dependent element (spec section 7): the Chapter 3 control condition
 //! against the root model, the analytic Jacobian with the element, validation, and the
 //! element's discrete state surviving a copy.
 

@@ -1,4 +1,4 @@
-//! Physics acceptance tests of issue 2: the Chapter 3 control condition, exact scale
+//! Physics acceptance tests of the 1D model: the Chapter 3 control condition, exact scale
 //! invariance of the massless model, the mass effect, energy balance, convergence under
 //! tolerance refinement, the undamped passive cycle, and the analytic Jacobian.
 

@@ -1,4 +1,4 @@
-//! The series tendon (spec section 6, issue 3): validation, the tendon element itself, the
+//! The series tendon (spec section 6): validation, the tendon element itself, the
 //! energy balance with a tendon, and the Chapter 6 sinusoidal cycle at s = 10 with k_t = 1.
 
 use muscle::analysis::{run_cycles, CycleOptions, CycleRun};

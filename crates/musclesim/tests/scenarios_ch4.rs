@@ -1,4 +1,4 @@
-//! Chapter 4 scenario (issue 6, "Must show"): the quick variant of `scenarios/ch4.rhai` run
+//! Chapter 4 scenario: the quick variant of `scenarios/ch4.rhai` run
 //! through the library entry point; its `key_numbers.csv` is checked against the thesis.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Chapter 5 scenario (issue 8): the quick variant of `scenarios/ch5.rhai` (the continuum FMU
+//! Chapter 5 scenario: the quick variant of `scenarios/ch5.rhai` (the continuum FMU
 //! on the coarse Q1-P0 mesh) run through the library entry point; its `key_numbers.csv` and
 //! `section.md` are checked.
 

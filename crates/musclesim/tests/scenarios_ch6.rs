@@ -1,4 +1,4 @@
-//! Chapter 6 scenario (issue 6, "Must show"): the quick variant of `scenarios/ch6.rhai` run
+//! Chapter 6 scenario: the quick variant of `scenarios/ch6.rhai` run
 //! through the library entry point; its `key_numbers.csv` is checked.
 
 mod common;

@@ -1,5 +1,5 @@
-//! Scenario helpers for `scenarios/all.rhai` (the main job) and the chapter scripts of
-//! engineer A (`scenarios/ch2.rhai`, `scenarios/ch3.rhai`).
+//! Scenario helpers for `scenarios/all.rhai` (the main job) and the chapter scripts
+//! `scenarios/ch2.rhai` and `scenarios/ch3.rhai`.
 //!
 //! - `scenario_exists(path)`: whether a scenario script exists (path relative to the base
 //!   directory, e.g. `"scenarios/ch5.rhai"`).
