@@ -2,15 +2,23 @@
 //!
 //! ```text
 //! cargo xtask dist              # release build, dist/<name>.fmu, modelDescription/<name>.xml,
+//!                               # modelDescription/<name>.md (the variable reference),
 //!                               # and dist/<name>.ssp for every ssp/<name>/SystemStructure.ssd
 //! cargo xtask dist --only NAME  # just one FMU
-//! cargo xtask check             # release build, fail if modelDescription/<name>.xml is stale
+//! cargo xtask check             # release build, fail if modelDescription/<name>.{xml,md} is stale
 //! ```
+//!
+//! `modelDescription/<name>.md` is the parameter and variable reference generated from the
+//! model description ([`reference`]); the unit test `checked_in_references_are_up_to_date`
+//! fails when it no longer matches the checked-in XML (and the FMU crates' tests fail when
+//! the XML no longer matches the library).
 //!
 //! The model description and documentation come from the built library itself (the helper
 //! symbols `fmi2slave_model_description` / `fmi2slave_documentation_html` emitted by
 //! `fmi2_slave::export_fmi2!`), so this tool needs no compile-time knowledge of the models:
 //! adding an FMU is one line in [`FMUS`].
+
+mod reference;
 
 use std::ffi::{c_char, CStr};
 use std::fs;
@@ -236,6 +244,17 @@ fn md_path(root: &Path, spec: &FmuSpec) -> PathBuf {
         .join(format!("{}.xml", spec.name))
 }
 
+/// `modelDescription/<name>.md`: the reference generated from the model description.
+fn reference_path(root: &Path, spec: &FmuSpec) -> PathBuf {
+    root.join("modelDescription")
+        .join(format!("{}.md", spec.name))
+}
+
+fn reference_of(spec: &FmuSpec, xml: &str) -> Result<String> {
+    reference::markdown(spec.name, xml)
+        .map_err(|e| format!("{}: cannot generate the variable reference: {e}", spec.name))
+}
+
 fn dist(args: &[String]) -> Result<()> {
     let root = workspace_root();
     let specs = selected(args)?;
@@ -247,8 +266,16 @@ fn dist(args: &[String]) -> Result<()> {
             fs::create_dir_all(dir).map_err(|e| e.to_string())?;
         }
         fs::write(&md, &built.model_description).map_err(|e| format!("{}: {e}", md.display()))?;
+        let doc = reference_path(&root, spec);
+        let text = reference_of(spec, &built.model_description)?;
+        fs::write(&doc, text).map_err(|e| format!("{}: {e}", doc.display()))?;
         let out = write_fmu(&root, spec, &built)?;
-        eprintln!("xtask: wrote {} and {}", out.display(), md.display());
+        eprintln!(
+            "xtask: wrote {}, {} and {}",
+            out.display(),
+            md.display(),
+            doc.display()
+        );
     }
     pack_ssps(&root)
 }
@@ -329,13 +356,18 @@ fn check(args: &[String]) -> Result<()> {
         if on_disk != built.model_description {
             stale.push(md.display().to_string());
         }
+        let doc = reference_path(&root, spec);
+        let doc_on_disk = fs::read_to_string(&doc).unwrap_or_default();
+        if doc_on_disk != reference_of(spec, &built.model_description)? {
+            stale.push(doc.display().to_string());
+        }
     }
     if stale.is_empty() {
-        eprintln!("xtask: model descriptions are up to date");
+        eprintln!("xtask: model descriptions and references are up to date");
         Ok(())
     } else {
         Err(format!(
-            "stale model descriptions (run `cargo xtask dist`): {}",
+            "stale model descriptions or references (run `cargo xtask dist`): {}",
             stale.join(", ")
         ))
     }
@@ -353,6 +385,56 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!("xtask: error: {e}");
             ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The checked-in reference of every FMU is the one generated from the checked-in model
+    /// description (which the FMU crates' tests check against the built library).
+    #[test]
+    fn checked_in_references_are_up_to_date() {
+        let root = workspace_root();
+        for spec in FMUS {
+            let xml = fs::read_to_string(md_path(&root, spec)).expect("modelDescription XML");
+            let want = reference_of(spec, &xml).expect("reference");
+            let path = reference_path(&root, spec);
+            let have = fs::read_to_string(&path).unwrap_or_default();
+            assert!(
+                have == want,
+                "{} is stale: run `cargo xtask dist` and commit it",
+                path.display()
+            );
+            // one row per ScalarVariable: nothing dropped
+            let n_vars = xml.matches("<ScalarVariable ").count();
+            let rows = have.lines().filter(|l| l.starts_with("| `")).count();
+            let categories = xml.matches("<Category ").count();
+            assert_eq!(rows, n_vars + categories, "{}", path.display());
+        }
+    }
+
+    /// Every modelDescription/*.xml belongs to an FMU in [`FMUS`] and so has a reference.
+    #[test]
+    fn every_model_description_has_a_reference() {
+        let root = workspace_root();
+        for e in fs::read_dir(root.join("modelDescription")).expect("modelDescription/") {
+            let p = e.expect("entry").path();
+            if p.extension().is_some_and(|x| x == "xml") {
+                let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+                assert!(
+                    FMUS.iter().any(|s| s.name == stem),
+                    "{} has no entry in FMUS",
+                    p.display()
+                );
+                assert!(
+                    p.with_extension("md").is_file(),
+                    "{} has no reference",
+                    p.display()
+                );
+            }
         }
     }
 }
