@@ -103,9 +103,12 @@ fn helper_text(lib: &libloading::Library, symbol: &[u8]) -> Result<String> {
 }
 
 fn load(root: &Path, spec: &FmuSpec) -> Result<Built> {
-    let so = target_dir(root)
-        .join("release")
-        .join(format!("lib{}.so", spec.package.replace('-', "_")));
+    let so = target_dir(root).join("release").join(format!(
+        "{}{}{}",
+        std::env::consts::DLL_PREFIX,
+        spec.package.replace('-', "_"),
+        std::env::consts::DLL_SUFFIX
+    ));
     // SAFETY: loading our own freshly built cdylib (Rust statics only, no init code).
     let lib = unsafe { libloading::Library::new(&so) }
         .map_err(|e| format!("cannot load {}: {e}", so.display()))?;
@@ -176,16 +179,17 @@ fn write_fmu(root: &Path, spec: &FmuSpec, built: &Built) -> Result<PathBuf> {
         .last_modified_time(DateTime::default())
         .unix_permissions(0o644);
     let dir_opts = opts.unix_permissions(0o755);
+    let platform = fmi_platform()?;
     let so = stripped_library(root, &built.so, id)?;
     zip.start_file("modelDescription.xml", opts)
         .map_err(|e| e.to_string())?;
     zip.write_all(built.model_description.as_bytes())
         .map_err(|e| e.to_string())?;
-    for d in ["binaries/", "binaries/linux64/"] {
+    for d in ["binaries/".to_owned(), format!("binaries/{platform}/")] {
         zip.add_directory(d, dir_opts).map_err(|e| e.to_string())?;
     }
     zip.start_file(
-        format!("binaries/linux64/{id}.so"),
+        format!("binaries/{platform}/{id}{}", std::env::consts::DLL_SUFFIX),
         opts.unix_permissions(0o755),
     )
     .map_err(|e| e.to_string())?;
@@ -206,12 +210,27 @@ fn write_fmu(root: &Path, spec: &FmuSpec, built: &Built) -> Result<PathBuf> {
     Ok(out)
 }
 
+/// The FMI 2.0 platform folder of the machine this runs on (`binaries/<platform>/`): the
+/// FMUs are packaged for the platform they are built on. Only linux64 is built and tested
+/// here; the others follow the FMI 2.0 names (section 2.1.8) and are untested.
+fn fmi_platform() -> Result<&'static str> {
+    let bits64 = cfg!(target_pointer_width = "64");
+    match (std::env::consts::OS, bits64) {
+        ("linux", true) => Ok("linux64"),
+        ("linux", false) => Ok("linux32"),
+        ("macos", true) => Ok("darwin64"),
+        ("windows", true) => Ok("win64"),
+        ("windows", false) => Ok("win32"),
+        (os, _) => Err(format!("no FMI 2.0 platform name for {os}")),
+    }
+}
+
 /// The library without debug information (the release profile keeps `debug = 1` for
 /// profiling); falls back to the unstripped file when `strip` is not available.
 fn stripped_library(root: &Path, so: &Path, id: &str) -> Result<Vec<u8>> {
     let dir = target_dir(root).join("xtask");
     fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let tmp = dir.join(format!("{id}.so"));
+    let tmp = dir.join(format!("{id}{}", std::env::consts::DLL_SUFFIX));
     fs::copy(so, &tmp).map_err(|e| format!("{}: {e}", so.display()))?;
     let ok = Command::new("strip")
         .arg("--strip-debug")
