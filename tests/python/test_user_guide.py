@@ -8,13 +8,19 @@
   with mass); the fmpy and libcosim couplings equal; a restored FMU state continuing bit for
   bit; a user preset reproducing its m_m and F0.
 - Every example has checks here, and the guide embeds every example's picture.
+- The guide's own code blocks run: the fmpy quick start (same numbers as work_loop.py), the
+  repacking of a preset into a copy of the FMU, and the Rhai snippet that loads it and a
+  parameter override in musclesim; the error messages the guide quotes are the ones the
+  FMUs log for those mistakes.
 - The generated reference modelDescription/<name>.md lists every variable of dist/<name>.fmu
   as fmpy reads it (name, causality, type, unit, range, start, variability, vr,
   description): an independent parser of the model description against the Rust generator.
 """
 
 import importlib.util
+import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -226,6 +232,99 @@ def test_own_muscle(tmp_path_factory):
     n = len(thesis["length"])
     check_loop(thesis["length"], thesis["force"], thesis["work"], rtol=2e-3)
     assert n > 400
+
+
+# --- the guide's own code ----------------------------------------------------------------
+
+
+def guide_block(language, after):
+    """The first ```language block of the guide after the heading line `after`."""
+    text = GUIDE.read_text()
+    start = text.index(after)
+    m = re.search(rf"```{language}\n(.*?)```", text[start:], re.S)
+    assert m, f"no {language} block after {after!r}"
+    return m.group(1)
+
+
+def test_quick_start_snippet_runs_and_prints_the_work_loop(tmp_path_factory):
+    code = guide_block("python", "## Quick start")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
+    work, w_star = (float(x) for x in out.stdout.split())
+    r = result("work_loop", tmp_path_factory)
+    assert work == r["work_per_cycle"] and w_star == r["w_star"], (work, w_star)
+    assert f"{work:.2e} J, {w_star:.1f} J/kg" in code  # the numbers in its comment
+
+
+def test_preset_in_a_copy_of_the_fmu_and_the_rhai_snippet(tmp_path, tmp_path_factory):
+    spec = importlib.util.spec_from_file_location("own_muscle_for_rhai", EXAMPLES / "own_muscle.py")
+    own = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(own)
+    (tmp_path / "my_muscle.toml").write_text(own.preset_toml(own.MUSCLE))
+    (tmp_path / "dist").symlink_to(DIST)
+    repack = guide_block("python", "For tools that only take `.fmu` files")
+    out = subprocess.run([sys.executable, "-c", repack], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    copy = tmp_path / "mtu_my_muscle.fmu"
+    assert copy.is_file()
+
+    script = guide_block("rhai", "In a `musclesim` scenario")
+    assert '"mtu_my_muscle.fmu"' in script
+    script_file = tmp_path / "own.rhai"
+    script_file.write_text(script.replace('"mtu_my_muscle.fmu"', f'"{copy}"'))
+    args = ["run", str(script_file), "--out", str(tmp_path / "out"), "--jobs", "1"]
+    if os.environ.get("MUSCLESIM"):
+        cmd = [os.environ["MUSCLESIM"]] + args
+    else:
+        cargo = shutil.which("cargo")
+        if cargo is None:
+            pytest.skip("cargo is not available to run musclesim")
+        cmd = [cargo, "run", "--quiet", "-p", "musclesim", "--"] + args
+    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, out.stdout + out.stderr
+    m = re.search(r"m_m = (\S+) kg and (\S+) kg", out.stdout + out.stderr)
+    assert m, out.stdout + out.stderr
+    from_preset, from_parameters = float(m.group(1)), float(m.group(2))
+    assert abs(from_preset / own.MUSCLE["mass"] - 1) < 1e-12, from_preset
+    assert abs(from_parameters / own.MUSCLE["mass"] - 1) < 1e-4, from_parameters
+    assert from_parameters != from_preset  # aspect_ratio rounded: a different path
+
+
+# (start values or input rows, the message the guide quotes)
+ERRORS = {
+    "range": ({"tau_act": 0.0}, "invalid parameter `tau_act` = 0: must be > 0 s"),
+    "preset": ({"preset": "rat_soleus"},
+               'invalid parameter `preset` = "rat_soleus": no such preset'),
+    "tendon": ({"tendon": True, "n_masses": 0},
+               "invalid parameter `tendon` = true: a tendon needs a muscle with point masses"),
+    "index": ({"added_mass": 1e-4, "added_mass_index": 20},
+              "invalid parameter `added_mass_index` = 20: must be in 1..=16"),
+    "curves": ({"curves": "/nonexistent/curves.toml"},
+               'invalid parameter `curves` = "/nonexistent/curves.toml": cannot read'),
+    "input": ({"excitation": 2.0}, "value 2 for 'excitation' (vr 0) is outside [0, 1]"),
+    "length": ([(0.0, 0.0, 0.0403), (0.01, 0.0, 0.0)],
+               "mtu_length extrapolated from the input and its derivatives to"),
+    "typo": ({"exitation": 1.0},
+             "The start values for the following variables could not be set: exitation"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(ERRORS))
+def test_the_guide_quotes_the_fmus_error_messages(case, capfd):
+    from fmpy import simulate_fmu
+
+    given, message = ERRORS[case]
+    assert message in GUIDE.read_text(), f"the guide does not quote {message!r}"
+    kwargs = {"start_values": given} if isinstance(given, dict) else {
+        "input": np.array(given, dtype=[("time", float), ("excitation", float),
+                                        ("mtu_length", float)])}
+    with pytest.raises(Exception) as err:
+        simulate_fmu(str(DIST / "mtu.fmu"), stop_time=0.01, output_interval=1e-3,
+                     output=["force"], **kwargs)
+    logged = capfd.readouterr().out + str(err.value)
+    assert message in logged, logged
 
 
 # --- the generated reference -----------------------------------------------------------
