@@ -75,6 +75,9 @@ pub enum Error {
     /// An invalid system, signal or option.
     #[error("{0}")]
     Config(String),
+    /// A batch pass stopped at a stage whose tasks are not all stored (or after its one task).
+    #[error("the script stopped at a batch stage (its tasks run as separate jobs)")]
+    Stopped,
     /// A scenario script failed (parse or runtime error) at a position.
     #[error("{file}:{line}:{column}: {msg}")]
     Script {

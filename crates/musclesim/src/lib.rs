@@ -7,8 +7,10 @@
 //! - [`cycles`]: steady-state cycles, work loops, `W*`, `P*`, `E*`, efficiency.
 //! - [`optimize`]: Brent's bounded 1-D minimiser and differential evolution.
 //! - [`script`]: the sandboxed Rhai API the scenarios are written in.
+//! - [`batch`]: sweeps as batches of tasks with stable ids: a results store, Slurm job arrays.
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod error;
 pub mod fmu;
 pub mod suggest;

@@ -5,6 +5,10 @@
 //! musclesim run <script> [--out DIR] [--quick] [--jobs N] [--verbose] [--set NAME=VALUE]...
 //! musclesim list
 //! musclesim info <fmu>
+//! musclesim submit <script> --slurm --store DIR [--set ..] [--quick] [--partition P --time T
+//!                  --cpus-per-task C --mem M --max-parallel K] [--out DIR] [--dry-run]
+//! musclesim submit --resume DIR
+//! musclesim status DIR
 //! ```
 //! Exit code 0 on success; otherwise 1 with a one-line reason on stderr.
 
@@ -12,6 +16,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use musclesim::batch::drive::{self, Submitted};
+use musclesim::batch::store::{Job, SlurmOptions};
+use musclesim::batch::Store;
 use musclesim::fmu::Fmu;
 use musclesim::script::{self, ScriptOptions};
 
@@ -98,6 +105,171 @@ enum Command {
         /// The .fmu file.
         fmu: PathBuf,
     },
+    /// Run a script as a batch job on Slurm: every par_map is a job array of tasks whose
+    /// results go to a store on a shared directory; a driver job runs the rest (docs/cluster.md).
+    Submit(SubmitOpts),
+    /// Count the done / running / pending / failed tasks of a batch job's store.
+    Status {
+        /// The store directory.
+        store: PathBuf,
+    },
+    /// One array element of a batch job: compute one task and store it.
+    #[command(hide = true)]
+    Task {
+        /// The store directory.
+        store: PathBuf,
+        /// The stage.
+        #[arg(long)]
+        stage: usize,
+        /// The array index (default: $SLURM_ARRAY_TASK_ID).
+        #[arg(long)]
+        index: Option<usize>,
+    },
+    /// The driver job of a batch job: run the script on the stored results; submit the next
+    /// stage, or write the outputs.
+    #[command(hide = true)]
+    Drive {
+        /// The store directory.
+        store: PathBuf,
+    },
+}
+
+#[derive(clap::Args, Debug)]
+struct SubmitOpts {
+    /// The script (a path, or a name in scenarios/); not with --resume.
+    script: Option<PathBuf>,
+    /// Submit to Slurm (sbatch job arrays; the only batch system so far).
+    #[arg(long)]
+    slurm: bool,
+    /// The results store: a new directory on a file system every node sees.
+    #[arg(long, value_name = "DIR")]
+    store: Option<PathBuf>,
+    /// Continue the job in this store: submit only the tasks that have no result.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["script", "store"])]
+    resume: Option<PathBuf>,
+    /// Where the finished job's outputs go (default: DIR/out).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// CI-sized runs (scripts read it with quick()).
+    #[arg(long)]
+    quick: bool,
+    /// Worker threads of every task and driver, what jobs() returns (default: --cpus-per-task, else 1).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// A script parameter (as for `run`); repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    set: Vec<(String, String)>,
+    /// sbatch --partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// sbatch --time of each array element and driver (e.g. 00:30:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// sbatch --cpus-per-task.
+    #[arg(long)]
+    cpus_per_task: Option<usize>,
+    /// sbatch --mem (e.g. 2G).
+    #[arg(long)]
+    mem: Option<String>,
+    /// At most K array elements at once (--array=0-(n-1)%K).
+    #[arg(long, value_name = "K")]
+    max_parallel: Option<usize>,
+    /// Write the batch scripts and print what would be submitted; submit nothing.
+    #[arg(long)]
+    dry_run: bool,
+}
+
+fn absolute(p: &Path) -> Result<PathBuf, String> {
+    if p.is_absolute() {
+        return Ok(p.to_owned());
+    }
+    let cwd = std::env::current_dir().map_err(|e| format!("current directory: {e}"))?;
+    Ok(cwd.join(p))
+}
+
+fn print_submitted(store: &Store, s: &Submitted) {
+    match s {
+        Submitted::Finished { files } => println!(
+            "finished: every task is stored; {files} output file(s) written to {}",
+            store.job().map(|j| j.out_dir.display().to_string()).unwrap_or_default()
+        ),
+        Submitted::Stage { number, tasks, jobs } if jobs.len() == 2 => {
+            println!(
+                "stage {number}: {tasks} task(s) submitted as array job {} (logs: {}/logs/stage{number}_*.log)",
+                jobs[0],
+                store.dir.display()
+            );
+            println!(
+                "driver job {} runs after it (log: {}/logs/driver{number}.log); `musclesim status {}` shows progress",
+                jobs[1],
+                store.dir.display(),
+                store.dir.display()
+            );
+        }
+        Submitted::Stage { .. } => {}
+    }
+}
+
+fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
+    let (store, resume) = if let Some(dir) = &o.resume {
+        (Store::open(&absolute(dir)?), true)
+    } else {
+        if !o.slurm {
+            return Err("submit needs --slurm (the batch system to use)".into());
+        }
+        let script = o
+            .script
+            .as_ref()
+            .ok_or("submit needs a script (or --resume DIR)")?;
+        let script = resolve_script(script);
+        if !script.is_file() {
+            return Err(format!(
+                "no scenario script {} (see `musclesim list`)",
+                script.display()
+            ));
+        }
+        let dir = absolute(o.store.as_ref().ok_or("submit needs --store DIR")?)?;
+        let store = Store::open(&dir);
+        if dir.join("job.txt").exists() {
+            return Err(format!(
+                "{} already holds a job; continue it with `musclesim submit --resume {}`, or choose another --store",
+                dir.display(),
+                dir.display()
+            ));
+        }
+        let text = std::fs::read_to_string(&script)
+            .map_err(|e| format!("{}: {e}", script.display()))?;
+        let exe = std::env::current_exe().map_err(|e| format!("cannot locate musclesim: {e}"))?;
+        let job = Job {
+            script_name: script.display().to_string(),
+            base_dir: absolute(Path::new("."))?,
+            out_dir: match &o.out {
+                Some(p) => absolute(p)?,
+                None => dir.join("out"),
+            },
+            quick: o.quick,
+            jobs: o.jobs.or(o.cpus_per_task).unwrap_or(1).max(1),
+            params: o.set.iter().cloned().collect(),
+            exe,
+            slurm: SlurmOptions {
+                partition: o.partition.clone(),
+                time: o.time.clone(),
+                cpus_per_task: o.cpus_per_task,
+                mem: o.mem.clone(),
+                max_parallel: o.max_parallel,
+            },
+        };
+        store
+            .create(&job, &text)
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        (store, false)
+    };
+    let s = drive::submit(&store, resume, o.dry_run).map_err(|report| {
+        eprint!("{report}");
+        report
+    })?;
+    print_submitted(&store, &s);
+    Ok(())
 }
 
 fn scenarios_dir() -> PathBuf {
@@ -194,6 +366,35 @@ fn main() -> ExitCode {
             }
             Err(e) => Err(e.to_string()),
         },
+        Some(Command::Submit(o)) => submit_cmd(&o),
+        Some(Command::Status { store }) => {
+            absolute(&store).and_then(|d| drive::status(&Store::open(&d)).map(|s| print!("{s}")))
+        }
+        Some(Command::Task {
+            store,
+            stage,
+            index,
+        }) => index
+            .or_else(|| {
+                std::env::var("SLURM_ARRAY_TASK_ID")
+                    .ok()
+                    .and_then(|v| v.parse().ok())
+            })
+            .ok_or_else(|| "task needs --index or $SLURM_ARRAY_TASK_ID".to_owned())
+            .and_then(|i| drive::run_task(&Store::open(&store), stage, i)),
+        Some(Command::Drive { store }) => {
+            let store = Store::open(&store);
+            match drive::submit(&store, false, false) {
+                Ok(s) => {
+                    print_submitted(&store, &s);
+                    Ok(())
+                }
+                Err(report) => {
+                    eprint!("{report}");
+                    Err(report)
+                }
+            }
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -795,8 +795,19 @@ fn stats_map(s: &crate::system::Stats, wall: std::time::Duration) -> Map {
     m
 }
 
-/// Call `f` on every item in parallel (order kept), each worker with its own engine.
-fn par_call(ctx: &Arc<Ctx>, f: &FnPtr, items: Vec<Dynamic>) -> RhaiResult<Vec<Dynamic>> {
+/// Call `f` on every item in parallel (order kept), each worker with its own engine; in a
+/// batch pass, the items are tasks of the store (`site` is the call's position).
+fn par_call(
+    ctx: &Arc<Ctx>,
+    site: rhai::Position,
+    f: &FnPtr,
+    items: Vec<Dynamic>,
+) -> RhaiResult<Vec<Dynamic>> {
+    if let Some(b) = ctx.opts.batch.as_ref() {
+        if !b.in_task() {
+            return super::tasks::batch_call(ctx, b, site, f, items);
+        }
+    }
     let Some(ast) = ctx.ast.get().cloned() else {
         return rt("par_map is not available here");
     };
@@ -858,9 +869,12 @@ fn minimum_map(m: &Minimum, negate: bool, scalar: bool) -> Map {
 
 fn register_parallel(e: &mut Engine, ctx: &Arc<Ctx>) {
     let c = ctx.clone();
-    e.register_fn("par_map", move |a: Array, f: FnPtr| -> RhaiResult<Array> {
-        par_call(&c, &f, a)
-    });
+    e.register_fn(
+        "par_map",
+        move |nc: NativeCallContext, a: Array, f: FnPtr| -> RhaiResult<Array> {
+            par_call(&c, nc.call_position(), &f, a)
+        },
+    );
 
     // Brent's bounded 1-D search.
     let scalar = |negate: bool| {
@@ -922,7 +936,8 @@ fn register_parallel(e: &mut Engine, ctx: &Arc<Ctx>) {
     let c = ctx.clone();
     e.register_fn(
         "optimize_de",
-        move |f: FnPtr, bounds: Array, opts: Map| -> RhaiResult<Map> {
+        move |nc: NativeCallContext, f: FnPtr, bounds: Array, opts: Map| -> RhaiResult<Map> {
+            let site = nc.call_position();
             check_keys(
                 &opts,
                 &[
@@ -958,7 +973,7 @@ fn register_parallel(e: &mut Engine, ctx: &Arc<Ctx>) {
                     .iter()
                     .map(|x| Dynamic::from_array(to_array(x)))
                     .collect();
-                let vals = par_call(&c, &f, items).map_err(|e| {
+                let vals = par_call(&c, site, &f, items).map_err(|e| {
                     script_err = Some(e);
                     crate::Error::Config("objective failed".into())
                 })?;

@@ -63,7 +63,12 @@ pub(crate) fn register(e: &mut Engine, ctx: &Arc<Ctx>) {
             return rt(format!("run_scenario: no script {}", full.display()));
         }
         let clock = std::time::Instant::now();
-        let outcome = super::run_file(&full, &c.opts).or_else(|e| rt(e.to_string()))?;
+        let outcome = match super::run_file(&full, &c.opts) {
+            Ok(o) => o,
+            // A batch pass stopped inside the scenario: unwind this script too.
+            Err(crate::Error::Stopped) => return Err(super::tasks::stop()),
+            Err(e) => return rt(e.to_string()),
+        };
         let seconds = clock.elapsed().as_secs_f64();
         if let Ok(mut read) = c.params_read.lock() {
             read.extend(outcome.params_read.iter().cloned());

@@ -22,6 +22,7 @@ mod extra_scena;
 mod extra_scenb;
 mod plot;
 mod table;
+mod tasks;
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -30,6 +31,7 @@ use rhai::{Engine, EvalAltResult, Position, AST};
 
 use crate::error::{Error, Result};
 
+pub(crate) use api::FmuRef;
 pub use table::Table;
 
 /// How a script is run.
@@ -52,6 +54,9 @@ pub struct ScriptOptions {
     /// Named script parameters (`musclesim run ... --set name=value`); scripts read them
     /// with `param(name, default)`.
     pub params: std::collections::BTreeMap<String, String>,
+    /// A batch pass (driver or worker of a batch job, see [`crate::batch`]); `None` runs
+    /// every `par_map` on this machine's threads.
+    pub batch: Option<Arc<crate::batch::BatchRun>>,
 }
 
 impl Default for ScriptOptions {
@@ -65,6 +70,7 @@ impl Default for ScriptOptions {
             max_operations: 500_000_000,
             verbose: false,
             params: std::collections::BTreeMap::new(),
+            batch: None,
         }
     }
 }
@@ -72,6 +78,10 @@ impl Default for ScriptOptions {
 /// Shared state of one script run (every worker engine sees the same).
 pub(crate) struct Ctx {
     pub opts: ScriptOptions,
+    /// The script's name in messages and in batch task ids.
+    pub file: String,
+    /// SHA-256 of the script text (part of every batch task's inputs).
+    pub src_hash: String,
     pub ast: OnceLock<Arc<AST>>,
     pub fmus: Mutex<Vec<(PathBuf, Arc<crate::fmu::Fmu>)>>,
     pub written: Mutex<Vec<PathBuf>>,
@@ -144,6 +154,8 @@ pub fn run_source(file: &str, src: &str, opts: &ScriptOptions) -> Result<ScriptO
         .map_err(|e| Error::Config(format!("cannot start {} worker threads: {e}", opts.jobs)))?;
     let ctx = Arc::new(Ctx {
         opts: opts.clone(),
+        file: file.to_owned(),
+        src_hash: crate::batch::store::sha256_hex(src.as_bytes()),
         ast: OnceLock::new(),
         fmus: Mutex::new(Vec::new()),
         written: Mutex::new(Vec::new()),
@@ -163,7 +175,12 @@ pub fn run_source(file: &str, src: &str, opts: &ScriptOptions) -> Result<ScriptO
     })?;
     let ast = Arc::new(ast);
     let _ = ctx.ast.set(ast.clone());
-    engine.run_ast(&ast).map_err(|e| script_error(file, &e))?;
+    let ran = engine.run_ast(&ast);
+    if opts.batch.as_ref().is_some_and(|b| b.stopped()) {
+        // A batch pass stopped at a stage (even if the script caught the error).
+        return Err(Error::Stopped);
+    }
+    ran.map_err(|e| script_error(file, &e))?;
     let written = ctx.written.lock().map(|w| w.clone()).unwrap_or_default();
     let params_read = ctx
         .params_read
