@@ -242,7 +242,7 @@ fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
         let exe = std::env::current_exe().map_err(|e| format!("cannot locate musclesim: {e}"))?;
         let job = Job {
             script_name: script.display().to_string(),
-            base_dir: absolute(Path::new("."))?,
+            base_dir: std::env::current_dir().map_err(|e| format!("current directory: {e}"))?,
             out_dir: match &o.out {
                 Some(p) => absolute(p)?,
                 None => dir.join("out"),
@@ -267,7 +267,12 @@ fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
     let s = drive::submit(&store, resume, o.dry_run).map_err(|report| {
         eprint!("{report}");
         report
-    })?;
+    });
+    if o.dry_run && !resume {
+        // A dry run leaves no store behind: the real submit creates it.
+        let _ = std::fs::remove_dir_all(&store.dir);
+    }
+    let s = s?;
     print_submitted(&store, &s);
     Ok(())
 }
