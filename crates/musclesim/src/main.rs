@@ -191,9 +191,16 @@ fn print_submitted(store: &Store, s: &Submitted) {
     match s {
         Submitted::Finished { files } => println!(
             "finished: every task is stored; {files} output file(s) written to {}",
-            store.job().map(|j| j.out_dir.display().to_string()).unwrap_or_default()
+            store
+                .job()
+                .map(|j| j.out_dir.display().to_string())
+                .unwrap_or_default()
         ),
-        Submitted::Stage { number, tasks, jobs } if jobs.len() == 2 => {
+        Submitted::Stage {
+            number,
+            tasks,
+            jobs,
+        } if jobs.len() == 2 => {
             println!(
                 "stage {number}: {tasks} task(s) submitted as array job {} (logs: {}/logs/stage{number}_*.log)",
                 jobs[0],
@@ -237,8 +244,8 @@ fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
                 dir.display()
             ));
         }
-        let text = std::fs::read_to_string(&script)
-            .map_err(|e| format!("{}: {e}", script.display()))?;
+        let text =
+            std::fs::read_to_string(&script).map_err(|e| format!("{}: {e}", script.display()))?;
         let exe = std::env::current_exe().map_err(|e| format!("cannot locate musclesim: {e}"))?;
         let job = Job {
             script_name: script.display().to_string(),

@@ -55,7 +55,9 @@ fn write(out: &mut String, v: &Dynamic, identity: bool) -> Result<(), String> {
         let s = v.clone().into_string().unwrap_or_default();
         push_str(out, &s);
     } else if v.is_array() {
-        let a = v.read_lock::<Array>().ok_or("an array that cannot be read")?;
+        let a = v
+            .read_lock::<Array>()
+            .ok_or("an array that cannot be read")?;
         out.push_str(&format!("a{}[", a.len()));
         for x in a.iter() {
             write(out, x, identity)?;
@@ -244,7 +246,10 @@ mod tests {
         assert_eq!(encode(&back).unwrap(), text);
         let a = back.into_array().unwrap();
         let m = a[4].clone().cast::<Map>();
-        assert_eq!(m["b"].as_float().unwrap().to_bits(), (0.1f64 + 0.2).to_bits());
+        assert_eq!(
+            m["b"].as_float().unwrap().to_bits(),
+            (0.1f64 + 0.2).to_bits()
+        );
         assert_eq!(m["neg"].as_float().unwrap().to_bits(), (-0.0f64).to_bits());
         assert!(m["n"].as_float().unwrap().is_nan());
         assert_eq!(m["a"].clone().into_string().unwrap(), "x: [y] {z} é");

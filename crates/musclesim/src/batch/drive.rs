@@ -224,12 +224,12 @@ pub fn submit(store: &Store, resume: bool, dry_run: bool) -> Result<Submitted, S
             return Err(report);
         }
     }
-    for id in &missing {
-        store.clear_failure(id);
-    }
     let number = stages.len() + 1;
     let array = slurm::array_script(store, &job, number, missing.len());
-    let array_file = store.dir.join("slurm").join(format!("stage{number}.sbatch"));
+    let array_file = store
+        .dir
+        .join("slurm")
+        .join(format!("stage{number}.sbatch"));
     write_atomic(&array_file, array.as_bytes()).map_err(|e| e.to_string())?;
     if dry_run {
         let driver = slurm::driver_script(store, &job, number, "<array job id>");
@@ -250,6 +250,9 @@ pub fn submit(store: &Store, resume: bool, dry_run: bool) -> Result<Submitted, S
             jobs: Vec::new(),
         });
     }
+    for id in &missing {
+        store.clear_failure(id);
+    }
     // Record the stage before its elements can start (they read the task list).
     let mut stage = Stage {
         number,
@@ -257,13 +260,22 @@ pub fn submit(store: &Store, resume: bool, dry_run: bool) -> Result<Submitted, S
         jobs: Vec::new(),
     };
     store.put_stage(&stage).map_err(|e| e.to_string())?;
-    let array_id = slurm::sbatch(&array_file)?;
+    let array_id = slurm::sbatch(&array_file).inspect_err(|e| {
+        store.set_state(&format!("failed: stage {number} not submitted: {e}"));
+    })?;
     let driver = slurm::driver_script(store, &job, number, &array_id);
-    let driver_file = store.dir.join("slurm").join(format!("driver{number}.sbatch"));
+    let driver_file = store
+        .dir
+        .join("slurm")
+        .join(format!("driver{number}.sbatch"));
     write_atomic(&driver_file, driver.as_bytes()).map_err(|e| e.to_string())?;
     stage.jobs.push(array_id.clone());
     store.put_stage(&stage).map_err(|e| e.to_string())?;
-    let driver_id = slurm::sbatch(&driver_file)?;
+    let driver_id = slurm::sbatch(&driver_file).inspect_err(|e| {
+        store.set_state(&format!(
+            "failed: the driver after stage {number} (array job {array_id}) not submitted: {e}"
+        ));
+    })?;
     stage.jobs.push(driver_id.clone());
     store.put_stage(&stage).map_err(|e| e.to_string())?;
     store.set_state(&format!(

@@ -49,7 +49,10 @@ pub fn array_script(store: &Store, job: &Job, stage: usize, n: usize) -> String 
         .max_parallel
         .map(|k| format!("%{k}"))
         .unwrap_or_default();
-    s.push_str(&format!("#SBATCH --array=0-{}{limit}\n", n.saturating_sub(1)));
+    s.push_str(&format!(
+        "#SBATCH --array=0-{}{limit}\n",
+        n.saturating_sub(1)
+    ));
     s.push_str(&format!(
         "exec {} task {} --stage {stage}\n",
         quote(&job.exe),

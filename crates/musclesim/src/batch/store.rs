@@ -431,7 +431,10 @@ mod tests {
             Lookup::Found(v) => assert_eq!(v, "s3:a\nb"),
             other => panic!("{other:?}"),
         }
-        assert!(matches!(s.get_result("t1", "h2").unwrap(), Lookup::Stale(_)));
+        assert!(matches!(
+            s.get_result("t1", "h2").unwrap(),
+            Lookup::Stale(_)
+        ));
         // Another binary: a fresh Store has no cached hash.
         std::fs::write(&fmu, b"binary 2").unwrap();
         let s2 = Store::open(&d);
@@ -446,7 +449,11 @@ mod tests {
             .collect();
         assert_eq!(left, vec!["t1.result".to_owned()]);
         // A truncated file is an error, not a value.
-        std::fs::write(d.join("tasks/t2.result"), "musclesim task result 1\ntask t2\n").unwrap();
+        std::fs::write(
+            d.join("tasks/t2.result"),
+            "musclesim task result 1\ntask t2\n",
+        )
+        .unwrap();
         assert!(s.get_result("t2", "h").is_err());
     }
 }

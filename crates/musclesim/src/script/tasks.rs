@@ -41,11 +41,8 @@ fn task_keys(
         common.push_str(&format!("fn {}\n", f.fn_name()));
     }
     for (i, c) in f.curry().iter().enumerate() {
-        let t = codec::identity(c).or_else(|e| {
-            rt(format!(
-                "par_map in a batch job: captured value {i} is {e}"
-            ))
-        })?;
+        let t = codec::identity(c)
+            .or_else(|e| rt(format!("par_map in a batch job: captured value {i} is {e}")))?;
         common.push_str(&format!("curry {t}\n"));
     }
     items
