@@ -22,6 +22,14 @@ cargo build --workspace
 step "cargo test (workspace)"
 cargo test --workspace
 
+step "Slurm integration test (a private single-node Slurm: Debian slurm-wlm + munge)"
+if ! command -v slurmctld >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq slurm-wlm munge >/dev/null
+fi
+cargo test -p musclesim --test slurm -- --ignored
+
 if [ -f tests/python/requirements.txt ]; then
   step "Python validation (fmpy & co.) in .venv"
   if [ ! -x .venv/bin/python ]; then
