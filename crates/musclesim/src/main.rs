@@ -218,6 +218,7 @@ fn print_submitted(store: &Store, s: &Submitted) {
 }
 
 fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
+    let mut created = false;
     let (store, resume) = if let Some(dir) = &o.resume {
         (Store::open(&absolute(dir)?), true)
     } else {
@@ -244,6 +245,13 @@ fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
                 dir.display()
             ));
         }
+        if std::fs::read_dir(&dir).is_ok_and(|mut d| d.next().is_some()) {
+            return Err(format!(
+                "--store {} is a directory that is not empty; give a new one",
+                dir.display()
+            ));
+        }
+        created = !dir.exists();
         let text =
             std::fs::read_to_string(&script).map_err(|e| format!("{}: {e}", script.display()))?;
         let exe = std::env::current_exe().map_err(|e| format!("cannot locate musclesim: {e}"))?;
@@ -276,8 +284,20 @@ fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
         report
     });
     if o.dry_run && !resume {
-        // A dry run leaves no store behind: the real submit creates it.
-        let _ = std::fs::remove_dir_all(&store.dir);
+        // A dry run leaves no store behind (the directory was new or empty): the real
+        // submit creates it.
+        if created {
+            let _ = std::fs::remove_dir_all(&store.dir);
+        } else if let Ok(entries) = std::fs::read_dir(&store.dir) {
+            for e in entries.flatten() {
+                let p = e.path();
+                let _ = if p.is_dir() {
+                    std::fs::remove_dir_all(&p)
+                } else {
+                    std::fs::remove_file(&p)
+                };
+            }
+        }
     }
     let s = s?;
     print_submitted(&store, &s);

@@ -184,3 +184,55 @@ fn batch_passes_reproduce_a_local_run_and_resume_only_what_is_missing() {
     assert!(out.contains("no convergence at x = 2"), "{out}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_dry_run_prints_both_batch_scripts_and_leaves_no_store() {
+    common::dist("oscillator");
+    let dir = common::scratch("batch-dry");
+    let store = dir.join("st");
+    let s = store.to_str().unwrap();
+    let (code, out, err) = musclesim(&[
+        "submit",
+        SCRIPT,
+        "--slurm",
+        "--store",
+        s,
+        "--dry-run",
+        "--partition",
+        "short",
+        "--time",
+        "00:10:00",
+        "--cpus-per-task",
+        "2",
+        "--mem",
+        "1G",
+        "--max-parallel",
+        "3",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for line in [
+        "would submit stage 1: 4 task(s)",
+        "#SBATCH --array=0-3%3\n",
+        "#SBATCH --partition=short\n",
+        "#SBATCH --time=00:10:00\n",
+        "#SBATCH --cpus-per-task=2\n",
+        "#SBATCH --mem=1G\n",
+        "#SBATCH --dependency=afterany:<array job id>\n",
+    ] {
+        assert!(out.contains(line), "{line} missing:\n{out}");
+    }
+    assert!(out.contains(&format!("task '{s}' --stage 1\n")), "{out}");
+    assert!(out.contains(&format!("drive '{s}'\n")), "{out}");
+    assert!(!store.exists(), "a dry run left {s} behind");
+    // A directory that is not empty is not taken as a new store.
+    std::fs::create_dir_all(&store).unwrap();
+    std::fs::write(store.join("notes.txt"), "mine").unwrap();
+    let (code, _, err) = musclesim(&["submit", SCRIPT, "--slurm", "--store", s]);
+    assert_eq!(code, 1);
+    assert!(err.contains("not empty"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(store.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
