@@ -73,13 +73,13 @@ fn write(out: &mut String, v: &Dynamic, identity: bool) -> Result<(), String> {
         out.push('}');
     } else if identity {
         if let Some(f) = v.read_lock::<FmuRef>() {
-            out.push_str("F");
+            out.push('F');
             push_str(out, &f.0.path.to_string_lossy());
         } else if let Some(s) = v.read_lock::<crate::system::SystemSpec>() {
-            out.push_str("S");
+            out.push('S');
             push_str(out, &format!("{:?}", &*s));
         } else if let Some(t) = v.read_lock::<crate::script::Table>() {
-            out.push_str("T");
+            out.push('T');
             push_str(out, &format!("{:?}", &*t));
         } else {
             return Err(format!(
