@@ -414,6 +414,7 @@ fn slurm_sweeps_match_local_runs_and_resume_after_a_cancelled_task() {
     let state = cluster.wait_job(&store, limit);
     assert!(state.starts_with("failed: 1 task(s)"), "{state}");
     let report = status(&cluster, &store);
+    eprintln!("musclesim status after the cancel:\n{report}");
     assert!(
         report.contains("3 done, 0 running, 0 pending, 1 failed"),
         "{report}"
