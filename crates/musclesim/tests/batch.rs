@@ -236,3 +236,41 @@ fn a_dry_run_prints_both_batch_scripts_and_leaves_no_store() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_scenario_run_by_another_script_runs_its_stages_too() {
+    // As the main job (scenarios/all.rhai) runs the chapters: run_scenario inside try/catch.
+    common::dist("oscillator");
+    let dir = common::scratch("batch-nested");
+    let parent = dir.join("parent.rhai");
+    std::fs::write(
+        &parent,
+        format!(
+            "let failure = \"\";\nlet r = ();\ntry {{ r = run_scenario(\"{SCRIPT}\"); }} catch (e) {{ failure = `${{e}}`; }}\n\
+             write_text(\"parent.txt\", `files ${{r.files}}; failure '${{failure}}'`);\n"
+        ),
+    )
+    .unwrap();
+    let p = parent.to_str().unwrap();
+    let local = dir.join("local");
+    let store = dir.join("store");
+    let s = store.to_str().unwrap();
+    let (code, _, err) = musclesim(&["run", p, "--out", local.to_str().unwrap(), "--jobs", "2"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = musclesim(&["submit", p, "--slurm", "--store", s]);
+    assert_eq!(code, 1);
+    assert!(err.contains("cannot run sbatch"), "{err}");
+    assert_eq!(stage_tasks(&store, 1).len(), 4);
+    run_stage(&store, 1);
+    let (code, _, err) = musclesim(&["drive", s]);
+    assert_eq!(code, 1);
+    assert!(err.contains("cannot run sbatch"), "{err}");
+    assert_eq!(stage_tasks(&store, 2).len(), 5);
+    run_stage(&store, 2);
+    let (code, _, err) = musclesim(&["drive", s]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(tree(&store.join("out")), tree(&local));
+    let text = std::fs::read_to_string(local.join("parent.txt")).unwrap();
+    assert!(text.ends_with("failure ''"), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
