@@ -217,6 +217,14 @@ fn print_submitted(store: &Store, s: &Submitted) {
     }
 }
 
+/// A multi-line failure report (the failed tasks) goes to stderr in full; `main` then adds
+/// the one-line reason.
+fn print_report(report: &str) {
+    if report.trim_end().contains('\n') {
+        eprint!("{report}");
+    }
+}
+
 fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
     let mut created = false;
     let (store, resume) = if let Some(dir) = &o.resume {
@@ -280,7 +288,7 @@ fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
         (store, false)
     };
     let s = drive::submit(&store, resume, o.dry_run).map_err(|report| {
-        eprint!("{report}");
+        print_report(&report);
         report
     });
     if o.dry_run && !resume {
@@ -422,7 +430,7 @@ fn main() -> ExitCode {
                     Ok(())
                 }
                 Err(report) => {
-                    eprint!("{report}");
+                    print_report(&report);
                     Err(report)
                 }
             }

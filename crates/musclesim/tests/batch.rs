@@ -83,6 +83,7 @@ fn batch_passes_reproduce_a_local_run_and_resume_only_what_is_missing() {
     let (code, _, err) = musclesim(&["submit", SCRIPT, "--slurm", "--store", s, "--jobs", "2"]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("cannot run sbatch"), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
     let first = stage_tasks(&store, 1);
     assert_eq!(first.len(), 4, "stage 1 is the four stiffnesses");
     // Task ids are stable: a second planning pass (dry run of a resume) plans the same ids.
