@@ -145,7 +145,9 @@ struct SubmitOpts {
     #[arg(long, value_name = "DIR")]
     store: Option<PathBuf>,
     /// Continue the job in this store: submit only the tasks that have no result.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["script", "store"])]
+    /// Slurm options given with it replace the stored ones (e.g. a longer --time after a
+    /// time limit); what the script computes (--set, --quick, --jobs, --out) stays as submitted.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["script", "store", "out", "quick", "jobs", "set"])]
     resume: Option<PathBuf>,
     /// Where the finished job's outputs go (default: DIR/out).
     #[arg(long)]
@@ -228,7 +230,21 @@ fn print_report(report: &str) {
 fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
     let mut created = false;
     let (store, resume) = if let Some(dir) = &o.resume {
-        (Store::open(&absolute(dir)?), true)
+        let store = Store::open(&absolute(dir)?);
+        let mut job = store.job()?;
+        let old = job.slurm.clone();
+        let sl = &mut job.slurm;
+        sl.partition = o.partition.clone().or(sl.partition.take());
+        sl.time = o.time.clone().or(sl.time.take());
+        sl.cpus_per_task = o.cpus_per_task.or(sl.cpus_per_task);
+        sl.mem = o.mem.clone().or(sl.mem.take());
+        sl.max_parallel = o.max_parallel.or(sl.max_parallel);
+        if job.slurm != old && !o.dry_run {
+            store
+                .update_job(&job)
+                .map_err(|e| format!("{}: {e}", store.dir.display()))?;
+        }
+        (store, Some(job))
     } else {
         if !o.slurm {
             return Err("submit needs --slurm (the batch system to use)".into());
@@ -285,13 +301,17 @@ fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
         store
             .create(&job, &text)
             .map_err(|e| format!("{}: {e}", dir.display()))?;
-        (store, false)
+        (store, None)
     };
-    let s = drive::submit(&store, resume, o.dry_run).map_err(|report| {
+    let s = match &resume {
+        Some(job) => drive::submit_job(&store, job, true, o.dry_run),
+        None => drive::submit(&store, false, o.dry_run),
+    }
+    .map_err(|report| {
         print_report(&report);
         report
     });
-    if o.dry_run && !resume {
+    if o.dry_run && resume.is_none() {
         // A dry run leaves no store behind (the directory was new or empty): the real
         // submit creates it.
         if created {

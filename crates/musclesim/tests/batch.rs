@@ -87,8 +87,11 @@ fn batch_passes_reproduce_a_local_run_and_resume_only_what_is_missing() {
     let first = stage_tasks(&store, 1);
     assert_eq!(first.len(), 4, "stage 1 is the four stiffnesses");
     // Task ids are stable: a second planning pass (dry run of a resume) plans the same ids.
-    let (code, out, err) = musclesim(&["submit", "--resume", s, "--dry-run"]);
+    let (code, out, err) = musclesim(&["submit", "--resume", s, "--dry-run", "--time", "00:05:00"]);
     assert_eq!(code, 0, "{err}");
+    assert!(out.contains("#SBATCH --time=00:05:00\n"), "{out}");
+    let job = std::fs::read_to_string(store.join("job.txt")).unwrap();
+    assert!(!job.contains("time="), "a dry run changed job.txt:\n{job}");
     assert!(out.contains("would submit stage 2: 4 task(s)"), "{out}");
     assert!(out.contains("#SBATCH --array=0-3\n"), "{out}");
 
@@ -147,10 +150,18 @@ fn batch_passes_reproduce_a_local_run_and_resume_only_what_is_missing() {
         "{err}"
     );
     assert!(err.contains(&format!("task {}", first[1])), "{err}");
-    let (code, _, err) = musclesim(&["submit", "--resume", s]);
+    // A resume may change the Slurm options (a longer --time after a time limit), not what
+    // the script computes.
+    let (code, _, err) = musclesim(&["submit", "--resume", s, "--time", "00:07:00"]);
     assert_eq!(code, 1);
     assert!(err.contains("cannot run sbatch"), "{err}");
     assert_eq!(stage_tasks(&store, 3), vec![first[1].clone()]);
+    let job = std::fs::read_to_string(store.join("job.txt")).unwrap();
+    assert!(job.contains("\ntime=00:07:00\n"), "{job}");
+    let sbatch = std::fs::read_to_string(store.join("slurm/stage3.sbatch")).unwrap();
+    assert!(sbatch.contains("#SBATCH --time=00:07:00\n"), "{sbatch}");
+    let (code, _, err) = musclesim(&["submit", "--resume", s, "--set", "slow_end=2"]);
+    assert_eq!(code, 2, "clap usage error: {err}");
     run_stage(&store, 3);
     std::fs::remove_dir_all(store.join("out")).unwrap();
     let (code, _, err) = musclesim(&["drive", s]);

@@ -177,7 +177,18 @@ fn describe_failure(store: &Store, stages: &[Stage], id: &str) -> String {
 /// driver after a stage: report them and fail). With `dry_run`, the batch scripts are
 /// written and printed but nothing is submitted.
 pub fn submit(store: &Store, resume: bool, dry_run: bool) -> Result<Submitted, String> {
-    let job = store.job()?;
+    submit_job(store, &store.job()?, resume, dry_run)
+}
+
+/// [`submit`] with `job` in place of the stored job description (a resume's new Slurm
+/// options, shown by a dry run before they are stored).
+pub fn submit_job(
+    store: &Store,
+    job: &Job,
+    resume: bool,
+    dry_run: bool,
+) -> Result<Submitted, String> {
+    let job = job.clone();
     let stages = store.stages();
     if resume {
         if let Some(last) = stages.last() {

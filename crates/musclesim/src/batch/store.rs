@@ -212,6 +212,11 @@ impl Store {
         write_atomic(&self.dir.join("job.txt"), job.to_text().as_bytes())
     }
 
+    /// Replace the job description (new Slurm options for a resume).
+    pub fn update_job(&self, job: &Job) -> std::io::Result<()> {
+        write_atomic(&self.dir.join("job.txt"), job.to_text().as_bytes())
+    }
+
     /// The script copy.
     pub fn script_path(&self) -> PathBuf {
         self.dir.join("script.rhai")
