@@ -307,10 +307,7 @@ fn submit_cmd(o: &SubmitOpts) -> Result<(), String> {
         Some(job) => drive::submit_job(&store, job, true, o.dry_run),
         None => drive::submit(&store, false, o.dry_run),
     }
-    .map_err(|report| {
-        print_report(&report);
-        report
-    });
+    .inspect_err(|report| print_report(report));
     if o.dry_run && resume.is_none() {
         // A dry run leaves no store behind (the directory was new or empty): the real
         // submit creates it.
