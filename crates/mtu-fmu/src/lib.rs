@@ -62,7 +62,7 @@ use fmi2_slave::{
 };
 use muscle::chain::{Chain, EndCondition, Motion, Observation};
 use muscle::curves::MuscleCurves;
-use muscle::integrate::Tolerances;
+use muscle::integrate::{Method, Tolerances};
 use muscle::metabolics::{CostModel, MetabolicOptions, Rates};
 use muscle::params::MuscleParams;
 use muscle::simulation::Simulation;
@@ -111,6 +111,8 @@ pub mod vr {
     pub const CURVES: u32 = 201;
     /// parameter `fibre_type` (String)
     pub const FIBRE_TYPE: u32 = 202;
+    /// parameter `integrator` (String)
+    pub const INTEGRATOR: u32 = 203;
     /// parameter `n_masses` (Integer)
     pub const N_MASSES: u32 = 210;
     /// parameter `scale`
@@ -192,7 +194,7 @@ pub const METABOLIC_QUANTITIES: [(&str, &str, &str); 5] = [
 ];
 
 /// Version of this crate's serialized payload (inside the glue's envelope).
-pub const PAYLOAD_VERSION: u8 = 1;
+pub const PAYLOAD_VERSION: u8 = 2;
 
 /// Longest communication step accepted (s); a longer one returns fmi2Discard before the
 /// model changes. The integrator needs at least `h / h_max` (`h_max` = 0.05 s) internal
@@ -252,6 +254,7 @@ struct Config {
     curves_text: Option<String>,
     metabolics: Option<MetabolicOptions>,
     tol: Tolerances,
+    method: Method,
 }
 
 impl Config {
@@ -271,7 +274,7 @@ impl Config {
             chain.enable_metabolics(opts);
         }
         chain.set_excitation(u).map_err(lib)?;
-        Ok(Simulation::new(chain, t0, a0, self.tol))
+        Ok(Simulation::with_method(chain, t0, a0, self.tol, self.method))
     }
 }
 
@@ -297,6 +300,7 @@ pub struct MtuFmu {
     metabolic_opts: MetabolicOptions,
     start_time: f64,
     tolerance: Option<f64>,
+    integrator: Method,
     excitation: f64,
     input: InputTrack,
     config: Option<Config>,
@@ -306,6 +310,11 @@ pub struct MtuFmu {
 
 fn lib_err(e: muscle::Error) -> ModelError {
     ModelError::error(e.to_string())
+}
+
+fn read_method(r: &mut ByteReader<'_>) -> ModelResult<Method> {
+    let name = r.str().map_err(state_err)?;
+    Method::from_name("integrator", name).map_err(|e| ModelError::error(format!("mtu payload: {e}")))
 }
 
 fn state_err(e: StateError) -> ModelError {
@@ -333,6 +342,7 @@ impl MtuFmu {
             metabolic_opts: MetabolicOptions::default(),
             start_time: 0.0,
             tolerance: None,
+            integrator: Method::Auto,
             excitation: 0.0,
             input: InputTrack::new(0.0, l0),
             config: None,
@@ -393,6 +403,7 @@ impl MtuFmu {
             curves_text,
             metabolics: self.metabolics.then_some(self.metabolic_opts),
             tol,
+            method: self.integrator,
         })
     }
 
@@ -687,6 +698,8 @@ impl Model for MtuFmu {
                 .description("TOML curve set: empty = the thesis curves; a file in resources/curves/ (e.g. thesis.toml); or an absolute path"),
             Variable::string(FIBRE_TYPE, "fibre_type").parameter(Fixed).start(params::fibre_name(p.fibre_type))
                 .description("Fibre type \"fast\" or \"slow\" (selects the metabolic constants)"),
+            Variable::string(INTEGRATOR, "integrator").parameter(Fixed).start(Method::Auto.name())
+                .description("Integration method: auto (explicit Dormand-Prince 5(4) for the massless model, handing over to RODAS4 when stiff; RODAS4 for the chain), radau5 (Radau IIA, the reference), rodas4 (Rosenbrock) or dopri5 (explicit)"),
             Variable::integer(N_MASSES, "n_masses").parameter(Fixed).start(p.n_masses as i32).min(0.0).max(256.0)
                 .description("Number of point masses N; 0 = massless root model"),
             par(SCALE, "scale", "1", p.scale, "Geometric length scale s (> 0)"),
@@ -919,6 +932,7 @@ impl Model for MtuFmu {
             vr::PRESET => Ok(self.layer.preset.clone()),
             vr::CURVES => Ok(self.curves.clone()),
             vr::FIBRE_TYPE => Ok(params::fibre_name(self.shown_params().fibre_type).to_owned()),
+            vr::INTEGRATOR => Ok(self.integrator.name().to_owned()),
             _ => Err(ModelError::error(format!("no String variable with vr {r}"))),
         }
     }
@@ -937,6 +951,9 @@ impl Model for MtuFmu {
                 self.layer.explicit.fibre_type =
                     params::parse_fibre(value).map_err(ModelError::error)?;
                 self.layer.mark(Field::FibreType);
+            }
+            vr::INTEGRATOR => {
+                self.integrator = Method::from_name("integrator", value).map_err(lib_err)?;
             }
             _ => return Err(ModelError::error(format!("no String variable with vr {r}"))),
         }
@@ -981,6 +998,7 @@ impl Model for MtuFmu {
             .bool(self.metabolic_opts.no_negative_power);
         w.f64(self.start_time);
         opt_f64(&mut w, self.tolerance);
+        w.str(self.integrator.name());
         w.f64(self.excitation);
         // input track
         let i = &self.input;
@@ -1012,6 +1030,7 @@ impl Model for MtuFmu {
                     .f64(c.tol.atol)
                     .f64(c.tol.h_max)
                     .f64(c.tol.h_init);
+                w.str(c.method.name());
                 let mut snap = Vec::new();
                 s.write_state(&mut snap);
                 w.bytes(&snap);
@@ -1043,6 +1062,7 @@ impl Model for MtuFmu {
         s.metabolic_opts.no_negative_power = r.bool().map_err(state_err)?;
         s.start_time = r.f64().map_err(state_err)?;
         s.tolerance = read_opt_f64(&mut r)?;
+        s.integrator = read_method(&mut r)?;
         s.excitation = r.f64().map_err(state_err)?;
         s.input.t_k = r.f64().map_err(state_err)?;
         let taylor = r.f64s().map_err(state_err)?;
@@ -1081,12 +1101,14 @@ impl Model for MtuFmu {
                 h_init: r.f64().map_err(state_err)?,
                 ..Default::default()
             };
+            let method = read_method(&mut r)?;
             let snap = r.bytes().map_err(state_err)?;
             let cfg = Config {
                 params,
                 curves_text: has_curves.then_some(text),
                 metabolics: has_met.then_some(opts),
                 tol,
+                method,
             };
             let tol_ok = [tol.rtol, tol.atol, tol.h_max, tol.h_init]
                 .iter()

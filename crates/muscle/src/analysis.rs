@@ -160,11 +160,11 @@ pub fn run_cycles(sim: &mut Simulation, exc: &SquareWave, opts: &CycleOptions) -
         trace.clear();
         if opts.samples > 0 && final_candidate {
             trace.push(start.clone());
-            for i in 1..=opts.samples {
-                let t = t0 + period * i as f64 / opts.samples as f64;
-                sim.advance_with(exc, t)?;
-                trace.push(sim.observe());
-            }
+            let times: Vec<f64> = (1..=opts.samples)
+                .map(|i| t0 + period * i as f64 / opts.samples as f64)
+                .collect();
+            let t_last = times[times.len() - 1];
+            sim.advance_with_sampled(exc, t_last, &times, &mut |o| trace.push(o))?;
         } else {
             sim.advance_with(exc, t0 + period)?;
         }

@@ -1293,6 +1293,19 @@ impl StiffSystem for Chain {
         })
     }
 
+    /// Autonomous between input changes unless the end follows a prescribed motion.
+    fn is_autonomous(&self) -> bool {
+        matches!(self.end, EndCondition::Load(_))
+    }
+
+    /// The chain of point masses is stiff (segment time constants down to ~1e-8 s at
+    /// s = 1, spec section 5); the massless model is not (25 ms to 1 s), unless a series
+    /// tendon adds a fast mode (the stiffness check of [`crate::integrate::Dopri5`] would
+    /// catch it, but it is known in advance).
+    fn is_stiff(&self) -> bool {
+        !self.is_massless() || self.tendon.is_some()
+    }
+
     fn scales(&self, s: &mut [f64]) {
         let l0 = self.derived.l0;
         let vs = l0 * self.params.max_strain_rate;

@@ -3,8 +3,7 @@
 
 use crate::chain::{quad, Chain, Motion, Observation};
 use crate::excitation::SquareWave;
-use crate::integrate::StiffSystem;
-use crate::integrate::{Radau5, Stats, Tolerances};
+use crate::integrate::{Method, Solver, Stats, StiffSystem, Tolerances};
 use crate::metabolics::Rates;
 use crate::snapshot;
 use crate::Result;
@@ -18,17 +17,33 @@ pub const HISTORY_EVENT_TOL: f64 = 1e-9;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulation {
     chain: Chain,
-    integ: Radau5,
+    integ: Solver,
 }
 
 impl Simulation {
-    /// Start at `t0` with activation `a0` (state from [`Chain::initial_state`]).
-    pub fn new(mut chain: Chain, t0: f64, a0: f64, tol: Tolerances) -> Self {
+    /// Start at `t0` with activation `a0` (state from [`Chain::initial_state`]), integrated
+    /// by the default method ([`Method::Auto`]).
+    pub fn new(chain: Chain, t0: f64, a0: f64, tol: Tolerances) -> Self {
+        Self::with_method(chain, t0, a0, tol, Method::default())
+    }
+
+    /// Like [`Simulation::new`], integrated by `method`.
+    pub fn with_method(mut chain: Chain, t0: f64, a0: f64, tol: Tolerances, method: Method) -> Self {
         chain.mark_excitation(t0);
         let y0 = chain.initial_state(t0, a0);
         let q0 = vec![0.0; chain.n_quad()];
-        let integ = Radau5::new(&chain, t0, y0, q0, tol);
+        let integ = Solver::new(&chain, method, t0, y0, q0, tol);
         Simulation { chain, integ }
+    }
+
+    /// The integration method asked for.
+    pub fn method(&self) -> Method {
+        self.integ.method()
+    }
+    /// The integration method running now (after a stiffness hand-over of
+    /// [`Method::Auto`], the implicit one).
+    pub fn active_method(&self) -> Method {
+        self.integ.active_method()
     }
 
     /// The model.
@@ -104,7 +119,7 @@ impl Simulation {
             )));
         }
         let mut next = self.clone();
-        next.integ.read_state(&mut r)?;
+        next.integ.read_state(&self.chain, &mut r)?;
         next.chain.read_state(&mut r)?;
         r.finish()?;
         *self = next;
@@ -145,9 +160,35 @@ impl Simulation {
     /// integrator down to [`HISTORY_EVENT_TOL`], the event is applied at its end and the
     /// integrator restarts there.
     pub fn advance_to(&mut self, t_end: f64) -> Result<()> {
+        self.advance_sampled(t_end, &[], &mut |_| {})
+    }
+
+    /// Like [`Simulation::advance_to`], observing the state at every time of `samples`
+    /// (ascending, in `(t, t_end]`): from the dense output of the methods that have one
+    /// (no step is shortened to hit a sample), else by landing on each.
+    pub fn advance_sampled(
+        &mut self,
+        t_end: f64,
+        samples: &[f64],
+        out: &mut dyn FnMut(Observation),
+    ) -> Result<()> {
         if !self.chain.has_history() {
-            return self.integ.advance_to(&self.chain, t_end);
+            let chain = &self.chain;
+            return self
+                .integ
+                .advance_sampled(chain, t_end, samples, &mut |t, y, q| {
+                    out(chain.observe(t, y, q))
+                });
         }
+        let t0 = self.t();
+        for &s in samples.iter().filter(|&&s| s > t0 && s <= t_end) {
+            self.advance_history(s)?;
+            out(self.observe());
+        }
+        self.advance_history(t_end)
+    }
+
+    fn advance_history(&mut self, t_end: f64) -> Result<()> {
         while self.t() < t_end {
             let t0 = self.t();
             let t1 = (t0 + HISTORY_CHUNK).min(t_end);
@@ -186,11 +227,25 @@ impl Simulation {
 
     /// Advance to `t_end` under a square-wave excitation, stopping at every switch.
     pub fn advance_with(&mut self, exc: &SquareWave, t_end: f64) -> Result<()> {
+        self.advance_with_sampled(exc, t_end, &[], &mut |_| {})
+    }
+
+    /// Like [`Simulation::advance_with`], observing the state at every time of `samples`
+    /// (ascending, in `(t, t_end]`) as [`Simulation::advance_sampled`] does.
+    pub fn advance_with_sampled(
+        &mut self,
+        exc: &SquareWave,
+        t_end: f64,
+        samples: &[f64],
+        out: &mut dyn FnMut(Observation),
+    ) -> Result<()> {
         while self.t() < t_end {
             let t0 = self.t();
             let t1 = exc.next_switch(t0).min(t_end);
             self.set_excitation(exc.value_between(t0, t1))?;
-            self.advance_to(t1)?;
+            let lo = samples.partition_point(|&s| s <= t0);
+            let hi = samples.partition_point(|&s| s <= t1);
+            self.advance_sampled(t1, &samples[lo..hi], out)?;
         }
         Ok(())
     }

@@ -10,7 +10,7 @@
 //!
 //! ```text
 //! snapshot := MAGIC (4 bytes "MSIM") VERSION (u8) n_state (u64) n_quad (u64)
-//!             integrator fields ... chain fields ...
+//!             method (u8) running method (u8) integrator fields ... chain fields ...
 //! ```
 
 use crate::{Error, Result};
@@ -18,7 +18,7 @@ use crate::{Error, Result};
 /// First bytes of every snapshot.
 pub const MAGIC: &[u8; 4] = b"MSIM";
 /// Version of the snapshot layout; bump on any change of the field order.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 
 /// Appends fields to a byte buffer.
 #[derive(Debug)]

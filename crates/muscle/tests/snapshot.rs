@@ -4,12 +4,16 @@
 
 use muscle::chain::{Chain, EndCondition, Motion};
 use muscle::excitation::SquareWave;
-use muscle::integrate::Tolerances;
+use muscle::integrate::{Method, Tolerances};
 use muscle::metabolics::MetabolicOptions;
 use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
 
 fn work_loop_sim(metabolics: bool) -> Simulation {
+    work_loop_sim_with(metabolics, Method::default())
+}
+
+fn work_loop_sim_with(metabolics: bool, method: Method) -> Simulation {
     let mut p = MuscleParams::preset("rat_plantaris").unwrap();
     p.scale = 25.0;
     p.damping = 0.08;
@@ -19,7 +23,69 @@ fn work_loop_sim(metabolics: bool) -> Simulation {
     if metabolics {
         chain.enable_metabolics(MetabolicOptions::default());
     }
-    Simulation::new(chain, 0.0, 0.0, Tolerances::default())
+    Simulation::with_method(chain, 0.0, 0.0, Tolerances::default(), method)
+}
+
+/// Every method, and the massless model under `auto` (explicit): restored into another
+/// instance, the run continues bit-identically and rewrites the same bytes.
+#[test]
+fn snapshot_round_trips_with_every_method() {
+    let exc = SquareWave::chapter4(1.0);
+    let massless = |method: Method| {
+        let mut p = MuscleParams::preset("rat_plantaris").unwrap();
+        p.n_masses = 0;
+        p.tendon = false;
+        let d = p.derived();
+        let motion = Motion::sinusoid(d.l0, 0.1 * d.l0, 2.0);
+        let mut chain = Chain::new(p, EndCondition::Prescribed(motion), None).unwrap();
+        chain.enable_metabolics(MetabolicOptions::default());
+        Simulation::with_method(chain, 0.0, 0.0, Tolerances::default(), method)
+    };
+    let builders: Vec<(&str, Box<dyn Fn() -> Simulation>)> = vec![
+        ("chain radau5", Box::new(|| work_loop_sim_with(true, Method::Radau5))),
+        ("chain rodas4", Box::new(|| work_loop_sim_with(true, Method::Rodas4))),
+        ("chain auto", Box::new(|| work_loop_sim_with(true, Method::Auto))),
+        ("massless auto", Box::new(move || massless(Method::Auto))),
+        ("massless dopri5", Box::new(move || massless(Method::Dopri5))),
+        ("massless rodas4", Box::new(move || massless(Method::Rodas4))),
+    ];
+    for (name, build) in builders {
+        let mut a = build();
+        a.advance_with(&exc, 0.137).unwrap();
+        let mut bytes = Vec::new();
+        a.write_state(&mut bytes);
+        let mut b = build();
+        b.advance_with(&exc, 0.02).unwrap();
+        b.read_state(&bytes).unwrap();
+        assert_eq!(b.active_method(), a.active_method(), "{name}");
+        a.advance_with(&exc, 0.7).unwrap();
+        b.advance_with(&exc, 0.7).unwrap();
+        assert_eq!(a.y(), b.y(), "{name}");
+        assert_eq!(a.q(), b.q(), "{name}");
+        assert_eq!(a.stats(), b.stats(), "{name}");
+        let (mut sa, mut sb) = (Vec::new(), Vec::new());
+        a.write_state(&mut sa);
+        b.write_state(&mut sb);
+        assert_eq!(sa, sb, "{name}");
+    }
+}
+
+/// A snapshot of one method restored into a simulation built with another takes the
+/// snapshot's method (the snapshot holds the complete integrator).
+#[test]
+fn snapshot_carries_its_method() {
+    let exc = SquareWave::chapter4(1.0);
+    let mut a = work_loop_sim_with(true, Method::Radau5);
+    a.advance_with(&exc, 0.1).unwrap();
+    let mut bytes = Vec::new();
+    a.write_state(&mut bytes);
+    let mut b = work_loop_sim_with(true, Method::Rodas4);
+    b.read_state(&bytes).unwrap();
+    assert_eq!(b.method(), Method::Radau5);
+    assert_eq!(b.active_method(), Method::Radau5);
+    a.advance_with(&exc, 0.3).unwrap();
+    b.advance_with(&exc, 0.3).unwrap();
+    assert_eq!(a.y(), b.y());
 }
 
 #[test]

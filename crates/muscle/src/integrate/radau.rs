@@ -1,4 +1,4 @@
-//! The stiff integrator: 3-stage Radau IIA (order 5, L-stable, stiffly accurate) with
+//! The reference integrator: 3-stage Radau IIA (order 5, L-stable, stiffly accurate) with
 //! error control, simplified Newton on the transformed stage equations, and a
 //! bordered-banded linear algebra ([`crate::banded`]).
 //!
@@ -33,84 +33,10 @@
 //!
 //! The complete integrator state is a plain `Clone` value (the FMU saves and restores it).
 
+use super::{StiffSystem, Stats, Tolerances};
 use crate::banded::{Jacobian, NewtonMatrix};
 use num_complex::Complex64;
 use std::sync::OnceLock;
-
-/// A stiff ODE system `y' = f(t, y)` with quadratures `q' = g(t, y)`.
-///
-/// The state is `y = (head, body)`: head components have Newton rows that depend only on
-/// themselves, the body Jacobian is banded (see [`crate::banded`]).
-pub trait StiffSystem {
-    /// Number of head states.
-    fn n_head(&self) -> usize;
-    /// Number of body states.
-    fn n_body(&self) -> usize;
-    /// Lower and upper bandwidth of the body Jacobian.
-    fn bandwidths(&self) -> (usize, usize);
-    /// Number of quadrature components.
-    fn n_quad(&self) -> usize;
-    /// Right-hand side `f(t, y)`; if `g` is given, also the quadrature integrands.
-    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>);
-    /// Analytic Jacobian `df/dy` at `(t, y)`.
-    fn jacobian(&self, t: f64, y: &[f64], jac: &mut Jacobian);
-    /// Typical magnitude of each component of `y` then `q` (the absolute tolerance of
-    /// component `i` is `atol * scale_i`).
-    fn scales(&self, s: &mut [f64]);
-}
-
-/// Tolerances and step limits.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tolerances {
-    /// Relative tolerance.
-    pub rtol: f64,
-    /// Absolute tolerance, relative to each component's scale.
-    pub atol: f64,
-    /// Largest step (s).
-    pub h_max: f64,
-    /// Step used after a (re)start (s).
-    pub h_init: f64,
-    /// Most step attempts (accepted and rejected) one `advance_to` call may make; past it the
-    /// call fails with [`crate::Error::StepBudget`], the integrator left at its last accepted
-    /// step. Bounds the work of one call whatever the inputs. A limit of the caller, not
-    /// part of the integrator's state: snapshots do not store it.
-    pub max_steps: u64,
-}
-
-impl Default for Tolerances {
-    fn default() -> Self {
-        Tolerances {
-            rtol: 1e-6,
-            atol: 1e-6,
-            h_max: 0.05,
-            h_init: 1e-5,
-            max_steps: DEFAULT_MAX_STEPS,
-        }
-    }
-}
-
-/// Default of [`Tolerances::max_steps`]: far above what any smooth interval of this
-/// project's models needs (a 0.5 s cycle of the 64-mass chain takes a few thousand steps).
-pub const DEFAULT_MAX_STEPS: u64 = 200_000;
-
-/// Counters, for benchmarks and diagnostics.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Stats {
-    /// Accepted steps.
-    pub accepted: u64,
-    /// Rejected steps (error too large).
-    pub rejected: u64,
-    /// Right-hand side evaluations.
-    pub rhs_evals: u64,
-    /// Jacobian evaluations.
-    pub jac_evals: u64,
-    /// Newton iterations that failed to converge (step halved).
-    pub newton_failures: u64,
-    /// LU factorisations (of both Newton matrices).
-    pub factorizations: u64,
-    /// Newton iterations (each costs three right-hand sides).
-    pub newton_iters: u64,
-}
 
 /// Method constants (computed once).
 struct Consts {
@@ -348,6 +274,17 @@ impl Radau5 {
         self.h
     }
 
+    /// Propose the next step size (e.g. the last one of the integrator handing over).
+    pub fn set_step(&mut self, h: f64) {
+        if h.is_finite() && h > 0.0 {
+            self.h = h.min(self.tol.h_max);
+        }
+    }
+    /// Carry over the counters of the integrator handing over.
+    pub fn set_stats(&mut self, stats: Stats) {
+        self.stats = stats;
+    }
+
     /// Appends the dynamic state (time, state, quadratures, step-size controller, Newton
     /// predictor, counters) to a snapshot. The Jacobian and the factorisations are not
     /// written: they are recomputed from `(t, y)` (a deterministic function of it), so a
@@ -469,14 +406,7 @@ impl Radau5 {
     }
 
     fn norm(&self, v: &[f64], ya: &[f64], yb: &[f64], offset: usize) -> f64 {
-        let mut s = 0.0;
-        for (i, vi) in v.iter().enumerate() {
-            let k = i + offset;
-            let sc = self.tol.atol * self.scale[k] + self.tol.rtol * ya[i].abs().max(yb[i].abs());
-            let r = vi / sc;
-            s += r * r;
-        }
-        s
+        super::weighted_sq(&self.tol, &self.scale, v, ya, yb, offset)
     }
 
     /// Advance to exactly `t_end` (steps are truncated to land on it). The system's inputs
