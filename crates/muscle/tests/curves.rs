@@ -235,3 +235,79 @@ fn user_curves_from_toml_and_rejection_of_bad_ones() {
     assert!(err.contains("3k+1"), "{err}");
     assert!(MuscleCurves::from_toml("[force_velocty]\nname = \"x\"").is_err());
 }
+
+/// Largest `|y|` and `|dy/dx|` of the exact curve on `xs`: the scales of the error norm.
+fn exact_scales(c: &BezierCurve, xs: &[f64]) -> (f64, f64) {
+    xs.iter().fold((0.0_f64, 0.0_f64), |(y, s), &x| {
+        let p = c.eval_exact(x);
+        (y.max(p.y.abs()), s.max(p.dydx.abs()))
+    })
+}
+
+/// A dense grid over the domain and a tenth beyond each end, with every knot (segment
+/// joint), both curve ends and their floating-point neighbours.
+fn dense_grid(c: &BezierCurve, n: usize) -> Vec<f64> {
+    let (lo, hi) = c.domain();
+    let (a, b) = (lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo));
+    let mut xs: Vec<f64> = (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect();
+    for p in c.spec().points.iter().step_by(3) {
+        let x = p[0];
+        // The point and (about) its floating-point neighbours.
+        let ulp = x.abs().max(f64::MIN_POSITIVE) * f64::EPSILON;
+        xs.extend([x, x - ulp, x + ulp]);
+        xs.extend([x - 1e-9, x + 1e-9]);
+    }
+    xs
+}
+
+/// The compiled curves agree with the exact inversion to 1e-13 in the scaled norm
+/// `|y~ - y| / max(|y|, Y)`, `|y~' - y'| / max(|y'|, S)` (`Y`, `S`: the curve's largest
+/// `|y|` and `|dy/dx|`) on a dense grid including every knot and the curve ends; at the
+/// knots and ends the values are the exact ones to round-off.
+#[test]
+fn compiled_curves_match_exact_inversion() {
+    for c in [
+        thesis::force_velocity(),
+        thesis::active_force_length(),
+        thesis::passive_force_length(),
+        thesis::tendon(),
+    ] {
+        let xs = dense_grid(&c, 200_000);
+        let (ys, ss) = exact_scales(&c, &xs);
+        let (mut ey, mut es) = (0.0_f64, 0.0_f64);
+        let mut worst = (0.0, 0.0);
+        for &x in &xs {
+            let (e, a) = (c.eval_exact(x), c.eval_compiled(x));
+            let dy = (a.y - e.y).abs() / e.y.abs().max(ys);
+            let ds = (a.dydx - e.dydx).abs() / e.dydx.abs().max(ss);
+            if dy > ey {
+                ey = dy;
+                worst.0 = x;
+            }
+            if ds > es {
+                es = ds;
+                worst.1 = x;
+            }
+        }
+        let name = &c.spec().name;
+        eprintln!(
+            "{name}: {} cells ({} bytes), max scaled error value {ey:.2e} at {} slope {es:.2e} at {}",
+            c.compiled().n_cells(),
+            c.compiled().table_bytes(),
+            worst.0,
+            worst.1
+        );
+        assert!(ey <= 1e-13, "{name}: value error {ey:e} at x = {}", worst.0);
+        assert!(es <= 1e-13, "{name}: slope error {es:e} at x = {}", worst.1);
+        for p in c.spec().points.iter().step_by(3) {
+            let (e, a) = (c.eval_exact(p[0]), c.eval_compiled(p[0]));
+            assert!(
+                (a.y - e.y).abs() <= 4.0 * f64::EPSILON * ys,
+                "{name} knot {}: {} vs {}",
+                p[0],
+                a.y,
+                e.y
+            );
+        }
+    }
+}

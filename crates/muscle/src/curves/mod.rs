@@ -18,8 +18,12 @@
 //! The integral `\int y dx` is exact too (a degree-6 polynomial in `t` per segment): it gives
 //! the passive elastic energy of a segment and the tendon's stored energy.
 
+pub mod compiled;
+
 use crate::{Error, Result};
+use compiled::{CompiledCurve, PieceSource};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// How a curve continues beyond its first or last control point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -207,12 +211,45 @@ impl Segment {
     }
 }
 
+impl Segment {
+    /// `y(x)` and `dy/dx` on this segment by inversion.
+    #[inline]
+    fn eval_exact(&self, x: f64) -> CurvePoint {
+        let t = self.invert(x);
+        CurvePoint {
+            y: poly3(&self.y, t),
+            dydx: dpoly3(&self.y, t) / dpoly3(&self.x, t),
+        }
+    }
+}
+
 /// Entries of the per-segment table of `t(x)` that seeds the Newton inversion.
 const GUESS_TABLE: usize = 257;
 
+/// How [`BezierCurve::eval`] computes `y(x)` and `dy/dx`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CurveEvaluation {
+    /// The compiled piecewise polynomials of [`compiled`] (no inversion; agrees with
+    /// [`CurveEvaluation::Exact`] to about `1e-13` relative). The default.
+    #[default]
+    Compiled,
+    /// Solve `x(t) = x` on the Bezier segment (Newton from a table), then `y(t)`.
+    Exact,
+}
+
 /// A composite cubic Bezier curve `y(x)` with its extrapolation rules.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Cloning is cheap (the tables are shared). Two curves are equal when they were built from
+/// the same data and evaluate the same way.
+#[derive(Debug, Clone)]
 pub struct BezierCurve {
+    tables: Arc<Tables>,
+    mode: CurveEvaluation,
+}
+
+/// Everything built from a [`CurveSpec`].
+#[derive(Debug)]
+struct Tables {
     spec: CurveSpec,
     segments: Vec<Segment>,
     /// (x, y, slope) at the lower end, used for extrapolation.
@@ -220,6 +257,13 @@ pub struct BezierCurve {
     /// (x, y, slope) at the upper end.
     hi: (f64, f64, f64),
     total_area: f64,
+    compiled: CompiledCurve,
+}
+
+impl PartialEq for BezierCurve {
+    fn eq(&self, other: &Self) -> bool {
+        self.mode == other.mode && self.tables.spec == other.tables.spec
+    }
 }
 
 /// Value and slope of a curve at one abscissa.
@@ -279,13 +323,50 @@ impl BezierCurve {
                 "linear extrapolation needs an end leg with distinct x values".into(),
             ));
         }
+        let lo = (p[0][0], p[0][1], lo_slope);
+        let hi = (p[n - 1][0], p[n - 1][1], hi_slope);
+        let exact: Vec<_> = segments
+            .iter()
+            .map(|seg| move |x: f64| seg.eval_exact(x))
+            .collect();
+        let sources: Vec<_> = segments
+            .iter()
+            .zip(&exact)
+            .map(|(seg, f)| PieceSource {
+                range: (seg.x_lo, seg.x_hi),
+                exact: f,
+            })
+            .collect();
+        let compiled = CompiledCurve::build(&sources, lo, hi);
+        drop(sources);
+        drop(exact);
         Ok(BezierCurve {
-            lo: (p[0][0], p[0][1], lo_slope),
-            hi: (p[n - 1][0], p[n - 1][1], hi_slope),
-            total_area: acc,
-            segments,
-            spec,
+            tables: Arc::new(Tables {
+                lo,
+                hi,
+                total_area: acc,
+                segments,
+                spec,
+                compiled,
+            }),
+            mode: CurveEvaluation::default(),
         })
+    }
+
+    /// The same curve evaluated the given way.
+    pub fn with_evaluation(mut self, mode: CurveEvaluation) -> Self {
+        self.mode = mode;
+        self
+    }
+
+    /// How [`BezierCurve::eval`] evaluates this curve.
+    pub fn evaluation(&self) -> CurveEvaluation {
+        self.mode
+    }
+
+    /// The compiled approximation (its size and build error).
+    pub fn compiled(&self) -> &CompiledCurve {
+        &self.tables.compiled
     }
 
     /// Parse a curve from TOML text (see [`CurveSpec`] for the format).
@@ -299,47 +380,59 @@ impl BezierCurve {
 
     /// The data this curve was built from.
     pub fn spec(&self) -> &CurveSpec {
-        &self.spec
+        &self.tables.spec
     }
 
     /// Domain `[x_first, x_last]` covered by the Bezier segments.
     pub fn domain(&self) -> (f64, f64) {
-        (self.lo.0, self.hi.0)
+        (self.tables.lo.0, self.tables.hi.0)
     }
 
     #[inline]
     fn segment_for(&self, x: f64) -> &Segment {
         // Few segments: a linear scan beats a binary search.
-        let last = self.segments.len() - 1;
-        for seg in &self.segments[..last] {
+        let segments = &self.tables.segments;
+        let last = segments.len() - 1;
+        for seg in &segments[..last] {
             if x <= seg.x_hi {
                 return seg;
             }
         }
-        &self.segments[last]
+        &segments[last]
     }
 
-    /// `y(x)` and `dy/dx`.
+    /// `y(x)` and `dy/dx`, the way [`BezierCurve::evaluation`] says.
     #[inline]
     pub fn eval(&self, x: f64) -> CurvePoint {
-        if x <= self.lo.0 {
+        match self.mode {
+            CurveEvaluation::Compiled => self.tables.compiled.eval(x),
+            CurveEvaluation::Exact => self.eval_exact(x),
+        }
+    }
+
+    /// `y(x)` and `dy/dx` by exact inversion of the Bezier segment, whatever the mode.
+    #[inline]
+    pub fn eval_exact(&self, x: f64) -> CurvePoint {
+        let tb = &*self.tables;
+        if x <= tb.lo.0 {
             return CurvePoint {
-                y: self.lo.1 + self.lo.2 * (x - self.lo.0),
-                dydx: self.lo.2,
+                y: tb.lo.1 + tb.lo.2 * (x - tb.lo.0),
+                dydx: tb.lo.2,
             };
         }
-        if x >= self.hi.0 {
+        if x >= tb.hi.0 {
             return CurvePoint {
-                y: self.hi.1 + self.hi.2 * (x - self.hi.0),
-                dydx: self.hi.2,
+                y: tb.hi.1 + tb.hi.2 * (x - tb.hi.0),
+                dydx: tb.hi.2,
             };
         }
-        let seg = self.segment_for(x);
-        let t = seg.invert(x);
-        CurvePoint {
-            y: poly3(&seg.y, t),
-            dydx: dpoly3(&seg.y, t) / dpoly3(&seg.x, t),
-        }
+        self.segment_for(x).eval_exact(x)
+    }
+
+    /// `y(x)` and `dy/dx` from the compiled polynomials, whatever the mode.
+    #[inline]
+    pub fn eval_compiled(&self, x: f64) -> CurvePoint {
+        self.tables.compiled.eval(x)
     }
 
     /// `y(x)` only.
@@ -350,13 +443,14 @@ impl BezierCurve {
 
     /// `\int_{x_first}^{x} y dx` (negative below `x_first`), exact.
     pub fn integral(&self, x: f64) -> f64 {
-        if x <= self.lo.0 {
-            let dx = x - self.lo.0;
-            return self.lo.1 * dx + 0.5 * self.lo.2 * dx * dx;
+        let tb = &*self.tables;
+        if x <= tb.lo.0 {
+            let dx = x - tb.lo.0;
+            return tb.lo.1 * dx + 0.5 * tb.lo.2 * dx * dx;
         }
-        if x >= self.hi.0 {
-            let dx = x - self.hi.0;
-            return self.total_area + self.hi.1 * dx + 0.5 * self.hi.2 * dx * dx;
+        if x >= tb.hi.0 {
+            let dx = x - tb.hi.0;
+            return tb.total_area + tb.hi.1 * dx + 0.5 * tb.hi.2 * dx * dx;
         }
         let seg = self.segment_for(x);
         seg.area_before + seg.area_at(seg.invert(x))
@@ -364,19 +458,20 @@ impl BezierCurve {
 
     /// Parametric point of segment `i` at `t` (for plotting and tests).
     pub fn segment_point(&self, i: usize, t: f64) -> Option<(f64, f64)> {
-        self.segments
+        self.tables
+            .segments
             .get(i)
             .map(|s| (poly3(&s.x, t), poly3(&s.y, t)))
     }
 
     /// `dx/dt` of segment `i` at `t` (tests assert it stays positive).
     pub fn segment_dxdt(&self, i: usize, t: f64) -> Option<f64> {
-        self.segments.get(i).map(|s| dpoly3(&s.x, t))
+        self.tables.segments.get(i).map(|s| dpoly3(&s.x, t))
     }
 
     /// Number of cubic segments.
     pub fn n_segments(&self) -> usize {
-        self.segments.len()
+        self.tables.segments.len()
     }
 }
 
@@ -399,39 +494,51 @@ fn monotone_in_x(c: &[f64; 4]) -> bool {
 /// curve (spec section 6), as TOML data shipped with the crate.
 pub mod thesis {
     use super::BezierCurve;
+    use std::sync::OnceLock;
 
     /// TOML source of the force-velocity curve `F_V(v^)` (Table 2.4).
-    pub const FORCE_VELOCITY_TOML: &str = include_str!("../curves/force_velocity.toml");
+    pub const FORCE_VELOCITY_TOML: &str = include_str!("../../curves/force_velocity.toml");
     /// TOML source of the active force-length curve `F_A(l^)` (Table 2.5).
-    pub const ACTIVE_FORCE_LENGTH_TOML: &str = include_str!("../curves/active_force_length.toml");
+    pub const ACTIVE_FORCE_LENGTH_TOML: &str =
+        include_str!("../../curves/active_force_length.toml");
     /// TOML source of the passive force-length curve `F_P(l^)` (Table 2.6).
-    pub const PASSIVE_FORCE_LENGTH_TOML: &str = include_str!("../curves/passive_force_length.toml");
+    pub const PASSIVE_FORCE_LENGTH_TOML: &str =
+        include_str!("../../curves/passive_force_length.toml");
     /// TOML source of the tendon curve `F_T(e)` (spec section 6 reconstruction).
-    pub const TENDON_TOML: &str = include_str!("../curves/tendon.toml");
+    pub const TENDON_TOML: &str = include_str!("../../curves/tendon.toml");
 
-    fn build(text: &str) -> BezierCurve {
-        // The shipped tables are validated by the crate's tests; failing here is a build bug.
-        match BezierCurve::from_toml(text) {
-            Ok(c) => c,
-            Err(e) => unreachable!("shipped curve table is invalid: {e}"),
-        }
+    /// Build a shipped table once per process (compiling costs about a millisecond; every
+    /// chain uses these curves), then hand out cheap clones.
+    fn cached(cell: &'static OnceLock<BezierCurve>, text: &str) -> BezierCurve {
+        cell.get_or_init(|| {
+            // The shipped tables are validated by the crate's tests; failing here is a build bug.
+            match BezierCurve::from_toml(text) {
+                Ok(c) => c,
+                Err(e) => unreachable!("shipped curve table is invalid: {e}"),
+            }
+        })
+        .clone()
     }
 
     /// `F_V(v^)`, two segments, C1 at `v^ = 0`, 0 below -1 and 1.6 above 1.
     pub fn force_velocity() -> BezierCurve {
-        build(FORCE_VELOCITY_TOML)
+        static CELL: OnceLock<BezierCurve> = OnceLock::new();
+        cached(&CELL, FORCE_VELOCITY_TOML)
     }
     /// `F_A(l^)`, two segments, 0 outside `[0.4, 1.7]`.
     pub fn active_force_length() -> BezierCurve {
-        build(ACTIVE_FORCE_LENGTH_TOML)
+        static CELL: OnceLock<BezierCurve> = OnceLock::new();
+        cached(&CELL, ACTIVE_FORCE_LENGTH_TOML)
     }
     /// `F_P(l^)`, one segment, 0 below 0.7, linear above 1.65.
     pub fn passive_force_length() -> BezierCurve {
-        build(PASSIVE_FORCE_LENGTH_TOML)
+        static CELL: OnceLock<BezierCurve> = OnceLock::new();
+        cached(&CELL, PASSIVE_FORCE_LENGTH_TOML)
     }
     /// Tendon force `F_T(e)` / F0 against strain for `k_t = 1`.
     pub fn tendon() -> BezierCurve {
-        build(TENDON_TOML)
+        static CELL: OnceLock<BezierCurve> = OnceLock::new();
+        cached(&CELL, TENDON_TOML)
     }
 }
 
@@ -478,6 +585,17 @@ struct CurveSetToml {
 }
 
 impl MuscleCurves {
+    /// The same curves, all evaluated the given way (e.g. [`CurveEvaluation::Exact`] to
+    /// run the inversion the compiled curves replace).
+    pub fn with_evaluation(self, mode: CurveEvaluation) -> Self {
+        MuscleCurves {
+            force_velocity: self.force_velocity.with_evaluation(mode),
+            active_force_length: self.active_force_length.with_evaluation(mode),
+            passive_force_length: self.passive_force_length.with_evaluation(mode),
+            tendon: self.tendon.with_evaluation(mode),
+        }
+    }
+
     /// Load a curve set from TOML; missing tables keep the thesis curves.
     pub fn from_toml(text: &str) -> Result<Self> {
         let set: CurveSetToml = toml::from_str(text).map_err(|e| Error::Parse {
