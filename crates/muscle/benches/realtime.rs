@@ -1,69 +1,196 @@
-//! Real-time factor of the Chapter 3 control condition (issue 2's speed targets).
+//! Real-time factor of the Chapter 3 control condition, the old path (Radau IIA, exact
+//! Bezier inversion) and the new default (`Method::Auto`, compiled curves) side by side in
+//! one run.
 //!
 //! `cargo bench -p muscle --bench realtime` — for each model, runs the oscillator-coupled
 //! muscle to steady state (not timed), then times 10 steady cycles (f = 1 Hz, u_max = 1,
-//! fast fibres, Table 2.3) at the default tolerances, single thread, and prints simulated
-//! seconds per wall second. Targets: root model >= 20000x, 16-mass chain at s = 1 >= 1000x.
-//! A name filter runs only the matching cases: `cargo bench -p muscle --bench realtime -- root`.
+//! fast fibres, Table 2.3), single thread, best of several repetitions, and prints
+//! simulated seconds per wall second:
+//!
+//! - at the default tolerances (`rtol = atol = 1e-6`), for each path;
+//! - at equal accuracy: each path at the loosest tolerance of 1e-6, 3e-7, 1e-7, ... whose
+//!   steady-state W* (mean of the 10 timed cycles) is within 1e-7 relative of the reference
+//!   (Radau IIA at rtol = atol = 1e-11), and the speed-up of the new path there.
+//!
+//! Floors: at equal accuracy the root model >= 3x and the 16-mass chain at s = 1 >= 2.5x
+//! faster; at the defaults root >= 30 000x, 16 masses (s = 1) >= 1 000x, (s = 100) >= 400x,
+//! 64 masses >= 250x real time. A name filter runs only the matching cases:
+//! `cargo bench -p muscle --bench realtime -- root`; `--table` also prints every rung.
 use muscle::analysis::{run_cycles, CycleOptions};
-use muscle::chain::{Chain, EndCondition};
+use muscle::chain::{quad, Chain, EndCondition};
+use muscle::curves::{CurveEvaluation, MuscleCurves};
 use muscle::excitation::SquareWave;
-use muscle::integrate::Tolerances;
+use muscle::integrate::{Method, Tolerances};
 use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
 use std::time::Instant;
 
-fn case(
-    name: &str,
+/// W* accuracy at which the paths are compared (relative).
+const EQUAL_ACCURACY: f64 = 1e-7;
+/// Tolerance ladder for the equal-accuracy comparison.
+const LADDER: [f64; 7] = [1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9];
+
+/// One way of integrating: a method, a curve evaluation and a label.
+#[derive(Clone, Copy)]
+struct Path {
+    label: &'static str,
+    method: Method,
+    curves: CurveEvaluation,
+}
+
+const OLD: Path = Path {
+    label: "old: radau5, exact curves",
+    method: Method::Radau5,
+    curves: CurveEvaluation::Exact,
+};
+const NEW: Path = Path {
+    label: "new: auto, compiled curves",
+    method: Method::Auto,
+    curves: CurveEvaluation::Compiled,
+};
+/// The reference: Radau IIA at rtol 1e-11 with the exact inversion.
+const REFERENCE: Path = OLD;
+
+struct Case {
+    name: &'static str,
     n_masses: usize,
     scale: f64,
-    target: f64,
-) -> Result<(), Box<dyn std::error::Error>> {
+    /// Real-time floor at the default tolerances (0: none).
+    floor: f64,
+    /// Speed-up floor at equal accuracy (0: none).
+    speedup_floor: f64,
+}
+
+/// One timed measurement.
+struct Timing {
+    /// Mean W* (J/kg) of the timed cycles.
+    w_star: f64,
+    /// Best wall time of 10 cycles (s).
+    wall: f64,
+    steps: u64,
+    rhs: u64,
+    active: Method,
+}
+
+fn measure(case: &Case, path: Path, rtol: f64) -> Result<Timing, muscle::Error> {
     let mut p = MuscleParams::preset("fibre_bundle_fast")?;
-    p.n_masses = n_masses;
-    p.scale = scale;
+    p.n_masses = case.n_masses;
+    p.scale = case.scale;
     let load = OscillatorParams::default().load(&p);
-    let chain = Chain::new(p, EndCondition::Load(load), None)?;
+    let curves = MuscleCurves::default().with_evaluation(path.curves);
+    let chain = Chain::new(p, EndCondition::Load(load), Some(curves))?;
     let exc = SquareWave::chapter3_control();
-    let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
+    let tol = Tolerances {
+        rtol,
+        atol: rtol,
+        ..Default::default()
+    };
+    let mut sim = Simulation::with_method(chain, 0.0, 0.0, tol, path.method);
     let opts = CycleOptions {
         samples: 0,
         ..Default::default()
     };
     run_cycles(&mut sim, &exc, &opts)?;
+    let mass = sim.chain().derived().mass;
     // Best of several repetitions of 10 steady cycles from the same steady state.
     let start = sim.clone();
+    let reps = if case.n_masses == 0 { 50 } else { 5 };
     let mut best = f64::INFINITY;
-    let mut stats = (0, 0, 0);
-    let reps = if n_masses == 0 { 50 } else { 5 };
+    let mut out = None;
     for _ in 0..reps {
         let mut s = start.clone();
-        let (a0, r0, n0) = (
-            s.stats().accepted,
-            s.stats().rhs_evals,
-            s.stats().newton_iters,
-        );
+        let (w0, a0, r0) = (s.q()[quad::W_END], s.stats().accepted, s.stats().rhs_evals);
         let t_end = s.t() + 10.0;
         let t = Instant::now();
         s.advance_with(&exc, t_end)?;
         best = best.min(t.elapsed().as_secs_f64());
-        stats = (
-            s.stats().accepted - a0,
-            s.stats().rhs_evals - r0,
-            s.stats().newton_iters - n0,
+        out = Some(Timing {
+            w_star: (s.q()[quad::W_END] - w0) / mass / 10.0,
+            wall: best,
+            steps: s.stats().accepted - a0,
+            rhs: s.stats().rhs_evals - r0,
+            active: s.active_method(),
+        });
+    }
+    out.ok_or_else(|| muscle::Error::Simulation("no repetition ran".into()))
+}
+
+fn describe(t: &Timing, reference: f64) -> String {
+    format!(
+        "{:>8.0}x real time  (10 cycles {:>8.3} ms; {:>5} steps, {:>6} rhs; {}; W* error {:.1e})",
+        10.0 / t.wall,
+        t.wall * 1e3,
+        t.steps,
+        t.rhs,
+        t.active,
+        (t.w_star - reference).abs() / reference.abs()
+    )
+}
+
+/// The loosest rung of the ladder at which `path` is within [`EQUAL_ACCURACY`].
+fn at_equal_accuracy(
+    case: &Case,
+    path: Path,
+    reference: f64,
+    table: bool,
+) -> Result<Option<(f64, Timing)>, muscle::Error> {
+    for rtol in LADDER {
+        let t = measure(case, path, rtol)?;
+        if table {
+            println!("      {:<27} rtol {rtol:.0e}: {}", path.label, describe(&t, reference));
+        }
+        if (t.w_star - reference).abs() <= EQUAL_ACCURACY * reference.abs() {
+            return Ok(Some((rtol, t)));
+        }
+    }
+    Ok(None)
+}
+
+fn verdict(value: f64, floor: f64) -> &'static str {
+    if floor <= 0.0 {
+        "no floor"
+    } else if value >= floor {
+        "met"
+    } else {
+        "NOT met"
+    }
+}
+
+fn run_case(case: &Case, table: bool) -> Result<(), Box<dyn std::error::Error>> {
+    println!("{}", case.name);
+    let reference = measure(case, REFERENCE, 1e-11)?.w_star;
+    let default_tol = Tolerances::default().rtol;
+    let old = measure(case, OLD, default_tol)?;
+    let new = measure(case, NEW, default_tol)?;
+    println!("  default tolerances (rtol = atol = {default_tol:e}):");
+    println!("    {:<27} {}", OLD.label, describe(&old, reference));
+    println!("    {:<27} {}", NEW.label, describe(&new, reference));
+    println!(
+        "    new default: {:.0}x real time, floor {:.0}x: {}; {:.2}x the old path",
+        10.0 / new.wall,
+        case.floor,
+        verdict(10.0 / new.wall, case.floor),
+        old.wall / new.wall
+    );
+    println!("  equal accuracy (W* within {EQUAL_ACCURACY:e} of Radau IIA at 1e-11):");
+    let old_eq = at_equal_accuracy(case, OLD, reference, table)?;
+    let new_eq = at_equal_accuracy(case, NEW, reference, table)?;
+    for (path, r) in [(OLD, &old_eq), (NEW, &new_eq)] {
+        match r {
+            Some((rtol, t)) => {
+                println!("    {:<27} rtol {rtol:.0e}: {}", path.label, describe(t, reference))
+            }
+            None => println!("    {:<27} not within {EQUAL_ACCURACY:e} down to rtol 1e-9", path.label),
+        }
+    }
+    if let (Some((_, o)), Some((_, n))) = (&old_eq, &new_eq) {
+        let s = o.wall / n.wall;
+        println!(
+            "    speed-up at equal accuracy: {s:.2}x, floor {:.1}x: {}",
+            case.speedup_floor,
+            verdict(s, case.speedup_floor)
         );
     }
-    let factor = 10.0 / best;
-    println!(
-        "{name:<36} {:>8.0}x real time  (10 cycles in {:>8.3} ms; {} steps, {} Newton its, {} rhs; target {:>6.0}x: {})",
-        factor,
-        best * 1e3,
-        stats.0,
-        stats.2,
-        stats.1,
-        target,
-        if factor >= target { "met" } else { "NOT met" }
-    );
     Ok(())
 }
 
@@ -74,21 +201,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|n| n.get())
             .unwrap_or(1)
     );
-    // Optional filter: `cargo bench -p muscle --bench realtime -- root` runs only the cases
-    // whose name contains "root" (for profiling one case).
-    let filter: Vec<String> = std::env::args()
-        .skip(1)
-        .filter(|a| !a.starts_with('-'))
-        .collect();
-    let cases: [(&str, usize, f64, f64); 4] = [
-        ("root model (massless) + oscillator", 0, 1.0, 20000.0),
-        ("16-mass chain, s = 1 + oscillator", 16, 1.0, 1000.0),
-        ("16-mass chain, s = 100 + oscillator", 16, 100.0, 0.0),
-        ("64-mass chain, s = 1 + oscillator", 64, 1.0, 0.0),
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let table = args.iter().any(|a| a == "--table");
+    let filter: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
+    let cases = [
+        Case {
+            name: "root model (massless) + oscillator",
+            n_masses: 0,
+            scale: 1.0,
+            floor: 30000.0,
+            speedup_floor: 3.0,
+        },
+        Case {
+            name: "16-mass chain, s = 1 + oscillator",
+            n_masses: 16,
+            scale: 1.0,
+            floor: 1000.0,
+            speedup_floor: 2.5,
+        },
+        Case {
+            name: "16-mass chain, s = 100 + oscillator",
+            n_masses: 16,
+            scale: 100.0,
+            floor: 400.0,
+            speedup_floor: 0.0,
+        },
+        Case {
+            name: "64-mass chain, s = 1 + oscillator",
+            n_masses: 64,
+            scale: 1.0,
+            floor: 250.0,
+            speedup_floor: 0.0,
+        },
     ];
-    for (name, n, s, target) in cases {
-        if filter.is_empty() || filter.iter().any(|f| name.contains(f.as_str())) {
-            case(name, n, s, target)?;
+    for case in &cases {
+        if filter.is_empty() || filter.iter().any(|f| case.name.contains(f.as_str())) {
+            run_case(case, table)?;
         }
     }
     Ok(())
