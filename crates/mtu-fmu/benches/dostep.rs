@@ -14,6 +14,10 @@
 //! in thread CPU time (the machine is shared; wall time would count the others' load)
 //! (instantiation and initialization excluded on both sides); the overhead is
 //! the median over interleaved pairs of (FMU - direct) / direct.
+//!
+//! Both sides run the default integrator (`Method::Auto`) and the compiled curves. Beside
+//! them, in the same run, the old path: the library with Radau IIA and the exact Bezier
+//! inversion, and the FMU with `integrator = "radau5"` (its curves are always compiled).
 
 use std::path::PathBuf;
 
@@ -22,7 +26,8 @@ use mtu_fmu::input::{hermite, InputTrack};
 use mtu_fmu::{vr, MtuFmu};
 use muscle::chain::{Chain, EndCondition, Motion};
 use muscle::excitation::SquareWave;
-use muscle::integrate::Tolerances;
+use muscle::curves::{CurveEvaluation, MuscleCurves};
+use muscle::integrate::{Method, Tolerances};
 use muscle::params::MuscleParams;
 use muscle::simulation::Simulation;
 
@@ -64,6 +69,8 @@ impl Cpu {
 }
 const STEPS: usize = 2000;
 const REPS: usize = 15;
+/// Repetitions of the old path (slower, so fewer).
+const OLD_REPS: usize = 5;
 
 fn condition() -> (MuscleParams, Motion, SquareWave) {
     let p = MuscleParams::preset("rat_plantaris").expect("preset");
@@ -76,7 +83,7 @@ fn condition() -> (MuscleParams, Motion, SquareWave) {
 }
 
 /// The library alone, stepped as the FMU steps it. Returns (seconds, work, steps taken).
-fn direct(metabolics: bool) -> (f64, f64, u64) {
+fn direct(metabolics: bool, method: Method, curves: CurveEvaluation) -> (f64, f64, u64) {
     let (p, motion, exc) = condition();
     let (x0, v0, a0) = motion.eval(0.0);
     let mut track = InputTrack::new(0.0, x0);
@@ -88,12 +95,14 @@ fn direct(metabolics: bool) -> (f64, f64, u64) {
         t0: 0.0,
         c: [x, v, 0.5 * a, j / 6.0],
     };
-    let mut chain = Chain::new(p, EndCondition::Prescribed(start), None).expect("chain");
+    let curves = MuscleCurves::default().with_evaluation(curves);
+    let mut chain =
+        Chain::new(p, EndCondition::Prescribed(start), Some(curves)).expect("chain");
     if metabolics {
         chain.enable_metabolics(Default::default());
     }
     chain.set_excitation(exc.value_between(0.0, H)).expect("u");
-    let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
+    let mut sim = Simulation::with_method(chain, 0.0, 0.0, Tolerances::default(), method);
     let t = Cpu::now();
     let mut acc = 0.0;
     for k in 0..STEPS {
@@ -129,12 +138,17 @@ fn direct(metabolics: bool) -> (f64, f64, u64) {
     (el, sim.observe().work, sim.stats().accepted)
 }
 
-fn through_fmi(fmu: &Fmu, metabolics: bool) -> (f64, f64) {
+fn through_fmi(fmu: &Fmu, metabolics: bool, method: Method) -> (f64, f64) {
     let (_, motion, exc) = condition();
     let guid = fmi2_slave::guid::<MtuFmu>();
     let s = Slave::instantiate(fmu, "bench", &guid, None, false).expect("instantiate");
     let b = [i32::from(metabolics)];
     assert_eq!(s.set_boolean(&[vr::METABOLICS], &b), OK);
+    let name = std::ffi::CString::new(method.name()).expect("method name");
+    let names = [name.as_ptr()];
+    // SAFETY: live component, one value reference and one NUL-terminated string.
+    let st = unsafe { (fmu.fmi2SetString)(s.c, [vr::INTEGRATOR].as_ptr(), 1, names.as_ptr()) };
+    assert_eq!(st, OK);
     assert_eq!(s.setup(0.0, None), OK);
     assert_eq!(s.enter_init(), OK);
     let (x, v, a) = motion.eval(0.0);
@@ -183,16 +197,24 @@ fn main() -> Result<(), String> {
         let mut best_f = f64::INFINITY;
         let (mut wd, mut steps) = (0.0, 0);
         let mut ratios = Vec::with_capacity(REPS);
+        let (mut best_old, mut best_fmu_old) = (f64::INFINITY, f64::INFINITY);
         // interleaved pairs (the order alternates), so that both sides see the same machine
         // load; the overhead is the median of the paired ratios
         for rep in 0..REPS {
+            let new = || direct(metabolics, Method::Auto, CurveEvaluation::Compiled);
             let ((d, w, n), (f, wf)) = if rep % 2 == 0 {
-                let a = direct(metabolics);
-                (a, through_fmi(&fmu, metabolics))
+                let a = new();
+                (a, through_fmi(&fmu, metabolics, Method::Auto))
             } else {
-                let b = through_fmi(&fmu, metabolics);
-                (direct(metabolics), b)
+                let b = through_fmi(&fmu, metabolics, Method::Auto);
+                (new(), b)
             };
+            if rep < OLD_REPS {
+                let (o, _, _) = direct(metabolics, Method::Radau5, CurveEvaluation::Exact);
+                best_old = best_old.min(o);
+                let (fo, _) = through_fmi(&fmu, metabolics, Method::Radau5);
+                best_fmu_old = best_fmu_old.min(fo);
+            }
             (wd, steps) = (w, n);
             best_d = best_d.min(d);
             best_f = best_f.min(f);
@@ -215,6 +237,13 @@ fn main() -> Result<(), String> {
             (ratios[3 * REPS / 4] - 1.0) * 100.0,
             steps,
             if overhead <= 0.10 { "met" } else { "NOT met" }
+        );
+        println!(
+            "                  old path: direct (radau5, exact curves) {:8.2} us/step, FMU (integrator = radau5) {:8.2} us/step; new FMU default {:.2}x faster than the old direct path, {:.2}x than the FMU with radau5",
+            best_old / STEPS as f64 * 1e6,
+            best_fmu_old / STEPS as f64 * 1e6,
+            best_old / best_f,
+            best_fmu_old / best_f
         );
     }
     Ok(())
