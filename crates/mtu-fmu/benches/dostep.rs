@@ -25,8 +25,8 @@ use fmi2_testkit::{Fmu, Slave, OK};
 use mtu_fmu::input::{hermite, InputTrack};
 use mtu_fmu::{vr, MtuFmu};
 use muscle::chain::{Chain, EndCondition, Motion};
-use muscle::excitation::SquareWave;
 use muscle::curves::{CurveEvaluation, MuscleCurves};
+use muscle::excitation::SquareWave;
 use muscle::integrate::{Method, Tolerances};
 use muscle::params::MuscleParams;
 use muscle::simulation::Simulation;
@@ -96,8 +96,7 @@ fn direct(metabolics: bool, method: Method, curves: CurveEvaluation) -> (f64, f6
         c: [x, v, 0.5 * a, j / 6.0],
     };
     let curves = MuscleCurves::default().with_evaluation(curves);
-    let mut chain =
-        Chain::new(p, EndCondition::Prescribed(start), Some(curves)).expect("chain");
+    let mut chain = Chain::new(p, EndCondition::Prescribed(start), Some(curves)).expect("chain");
     if metabolics {
         chain.enable_metabolics(Default::default());
     }

@@ -274,7 +274,13 @@ impl Config {
             chain.enable_metabolics(opts);
         }
         chain.set_excitation(u).map_err(lib)?;
-        Ok(Simulation::with_method(chain, t0, a0, self.tol, self.method))
+        Ok(Simulation::with_method(
+            chain,
+            t0,
+            a0,
+            self.tol,
+            self.method,
+        ))
     }
 }
 
@@ -314,7 +320,8 @@ fn lib_err(e: muscle::Error) -> ModelError {
 
 fn read_method(r: &mut ByteReader<'_>) -> ModelResult<Method> {
     let name = r.str().map_err(state_err)?;
-    Method::from_name("integrator", name).map_err(|e| ModelError::error(format!("mtu payload: {e}")))
+    Method::from_name("integrator", name)
+        .map_err(|e| ModelError::error(format!("mtu payload: {e}")))
 }
 
 fn state_err(e: StateError) -> ModelError {

@@ -137,7 +137,11 @@ fn at_equal_accuracy(
     for rtol in LADDER {
         let t = measure(case, path, rtol)?;
         if table {
-            println!("      {:<27} rtol {rtol:.0e}: {}", path.label, describe(&t, reference));
+            println!(
+                "      {:<27} rtol {rtol:.0e}: {}",
+                path.label,
+                describe(&t, reference)
+            );
         }
         if (t.w_star - reference).abs() <= EQUAL_ACCURACY * reference.abs() {
             return Ok(Some((rtol, t)));
@@ -178,9 +182,16 @@ fn run_case(case: &Case, table: bool) -> Result<(), Box<dyn std::error::Error>> 
     for (path, r) in [(OLD, &old_eq), (NEW, &new_eq)] {
         match r {
             Some((rtol, t)) => {
-                println!("    {:<27} rtol {rtol:.0e}: {}", path.label, describe(t, reference))
+                println!(
+                    "    {:<27} rtol {rtol:.0e}: {}",
+                    path.label,
+                    describe(t, reference)
+                )
             }
-            None => println!("    {:<27} not within {EQUAL_ACCURACY:e} down to rtol 1e-9", path.label),
+            None => println!(
+                "    {:<27} not within {EQUAL_ACCURACY:e} down to rtol 1e-9",
+                path.label
+            ),
         }
     }
     if let (Some((_, o)), Some((_, n))) = (&old_eq, &new_eq) {

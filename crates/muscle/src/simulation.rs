@@ -28,7 +28,13 @@ impl Simulation {
     }
 
     /// Like [`Simulation::new`], integrated by `method`.
-    pub fn with_method(mut chain: Chain, t0: f64, a0: f64, tol: Tolerances, method: Method) -> Self {
+    pub fn with_method(
+        mut chain: Chain,
+        t0: f64,
+        a0: f64,
+        tol: Tolerances,
+        method: Method,
+    ) -> Self {
         chain.mark_excitation(t0);
         let y0 = chain.initial_state(t0, a0);
         let q0 = vec![0.0; chain.n_quad()];

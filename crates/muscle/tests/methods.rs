@@ -79,8 +79,14 @@ fn check_case(
     for m in METHODS {
         match run(m, Tolerances::default()) {
             Err(muscle::Error::StepBudget { t, .. }) if stiff && m == Method::Dopri5 => {
-                eprintln!("{name:<40} {:<7} step budget used up at t = {t:.4} s", m.name());
-                assert!(t < 1.0, "the explicit method got far on a stiff system: {t}");
+                eprintln!(
+                    "{name:<40} {:<7} step budget used up at t = {t:.4} s",
+                    m.name()
+                );
+                assert!(
+                    t < 1.0,
+                    "the explicit method got far on a stiff system: {t}"
+                );
             }
             Err(e) => panic!("{name}: {m}: {e}"),
             Ok(w) => {
@@ -220,6 +226,8 @@ fn method_names() {
     for m in METHODS {
         assert_eq!(Method::from_name("integrator", m.name()).unwrap(), m);
     }
-    let e = Method::from_name("integrator", "euler").unwrap_err().to_string();
+    let e = Method::from_name("integrator", "euler")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("integrator") && e.contains("radau5"), "{e}");
 }

@@ -41,13 +41,29 @@ fn snapshot_round_trips_with_every_method() {
         chain.enable_metabolics(MetabolicOptions::default());
         Simulation::with_method(chain, 0.0, 0.0, Tolerances::default(), method)
     };
-    let builders: Vec<(&str, Box<dyn Fn() -> Simulation>)> = vec![
-        ("chain radau5", Box::new(|| work_loop_sim_with(true, Method::Radau5))),
-        ("chain rodas4", Box::new(|| work_loop_sim_with(true, Method::Rodas4))),
-        ("chain auto", Box::new(|| work_loop_sim_with(true, Method::Auto))),
+    type Build = Box<dyn Fn() -> Simulation>;
+    let builders: Vec<(&str, Build)> = vec![
+        (
+            "chain radau5",
+            Box::new(|| work_loop_sim_with(true, Method::Radau5)),
+        ),
+        (
+            "chain rodas4",
+            Box::new(|| work_loop_sim_with(true, Method::Rodas4)),
+        ),
+        (
+            "chain auto",
+            Box::new(|| work_loop_sim_with(true, Method::Auto)),
+        ),
         ("massless auto", Box::new(move || massless(Method::Auto))),
-        ("massless dopri5", Box::new(move || massless(Method::Dopri5))),
-        ("massless rodas4", Box::new(move || massless(Method::Rodas4))),
+        (
+            "massless dopri5",
+            Box::new(move || massless(Method::Dopri5)),
+        ),
+        (
+            "massless rodas4",
+            Box::new(move || massless(Method::Rodas4)),
+        ),
     ];
     for (name, build) in builders {
         let mut a = build();

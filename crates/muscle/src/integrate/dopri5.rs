@@ -37,7 +37,7 @@
 //! the step size is then bounded by stability, not accuracy, and an implicit method
 //! should take over.
 
-use super::{weighted_sq, Progress, StiffSystem, Stats, Tolerances};
+use super::{weighted_sq, Progress, Samples, Stats, StiffSystem, Tolerances};
 
 /// The Dormand-Prince coefficients.
 mod tableau {
@@ -335,7 +335,7 @@ impl Dopri5 {
         sys: &S,
         t_end: f64,
         samples: &[f64],
-        out: &mut dyn FnMut(f64, &[f64], &[f64]),
+        out: &mut Samples<'_>,
     ) -> crate::Result<Progress> {
         let n = self.y.len();
         let nq = self.q.len();
@@ -362,7 +362,7 @@ impl Dopri5 {
         sys: &S,
         t_end: f64,
         samples: &[f64],
-        out: &mut dyn FnMut(f64, &[f64], &[f64]),
+        out: &mut Samples<'_>,
         work: &mut Work,
     ) -> crate::Result<Progress> {
         use tableau::{A, B, C, D, E};
@@ -385,7 +385,10 @@ impl Dopri5 {
             yd,
             qd,
         } = work;
-        let mut next_sample = samples.iter().position(|&s| s > self.t).unwrap_or(samples.len());
+        let mut next_sample = samples
+            .iter()
+            .position(|&s| s > self.t)
+            .unwrap_or(samples.len());
         let mut attempts = 0u64;
         let mut last_rejected = false;
         let mut reject_streak = 0u32;
@@ -502,8 +505,7 @@ impl Dopri5 {
                         let theta = (ts - self.t) / h;
                         for j in 0..n {
                             let r5 = h * (0..7).map(|i| D[i] * k[i][j]).sum::<f64>();
-                            yd[j] =
-                                contd5(theta, self.y[j], ynew[j], h * k[0][j], h * k[6][j], r5);
+                            yd[j] = contd5(theta, self.y[j], ynew[j], h * k[0][j], h * k[6][j], r5);
                         }
                         for m in 0..nq {
                             let r5 = h * (0..7).map(|i| D[i] * gk[i][m]).sum::<f64>();
@@ -559,7 +561,6 @@ impl Dopri5 {
 #[cfg(test)]
 mod tests {
     use super::tableau::*;
-    use super::*;
 
     /// The tableau satisfies the row-sum conditions and the order conditions of order 5
     /// (`b`) and 4 (`b^ = b - e`) on the bushy and tall trees up to order 4/5.
@@ -582,8 +583,7 @@ mod tests {
         let bac = |b: &[f64], p: i32, r: i32| -> f64 {
             (0..7)
                 .map(|i| {
-                    b[i] * C[i].powi(r)
-                        * (0..6.min(i)).map(|j| A[i][j] * C[j].powi(p)).sum::<f64>()
+                    b[i] * C[i].powi(r) * (0..6.min(i)).map(|j| A[i][j] * C[j].powi(p)).sum::<f64>()
                 })
                 .sum()
         };

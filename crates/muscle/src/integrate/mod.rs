@@ -112,6 +112,9 @@ pub struct Stats {
     pub newton_iters: u64,
 }
 
+/// Receiver of sampled states `(t, y, q)` (see [`Solver::advance_sampled`]).
+pub type Samples<'a> = dyn FnMut(f64, &[f64], &[f64]) + 'a;
+
 /// How an explicit integration call ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Progress {
@@ -276,8 +279,9 @@ impl std::fmt::Display for Method {
     }
 }
 
-/// The integrator that is running.
+/// The integrator that is running (one per simulation, so the variants stay unboxed).
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 enum Active {
     Radau5(Radau5),
     Rodas4(Rodas4),
@@ -394,51 +398,49 @@ impl Solver {
         sys: &S,
         t_end: f64,
         samples: &[f64],
-        out: &mut dyn FnMut(f64, &[f64], &[f64]),
+        out: &mut Samples<'_>,
     ) -> crate::Result<()> {
-        loop {
-            match &mut self.active {
-                Active::Radau5(r) => {
-                    let t0 = r.t();
-                    for &s in samples.iter().filter(|&&s| s > t0 && s < t_end) {
-                        r.advance_to(sys, s)?;
-                        out(s, r.y(), r.q());
-                    }
-                    r.advance_to(sys, t_end)?;
-                    if samples.last().is_some_and(|&s| s >= t_end) {
-                        out(t_end, r.y(), r.q());
-                    }
-                    return Ok(());
+        match &mut self.active {
+            Active::Radau5(r) => {
+                let t0 = r.t();
+                for &s in samples.iter().filter(|&&s| s > t0 && s < t_end) {
+                    r.advance_to(sys, s)?;
+                    out(s, r.y(), r.q());
                 }
-                Active::Rodas4(r) => return r.advance_to(sys, t_end, samples, out),
-                Active::Dopri5(d) => {
-                    let before = d.stats();
-                    match d.advance_to(sys, t_end, samples, out)? {
-                        Progress::Reached => return Ok(()),
-                        Progress::Stiff => {
-                            // Hand over to the implicit method, with the step size, the
-                            // counters and what is left of this call's budget.
-                            let after = d.stats();
-                            let used = (after.accepted + after.rejected)
-                                - (before.accepted + before.rejected);
-                            let mut tol = d.tol;
-                            let budget = tol.max_steps;
-                            let (t, h) = (d.t(), d.h());
-                            let (y, q) = (d.y().to_vec(), d.q().to_vec());
-                            tol.max_steps = tol.max_steps.saturating_sub(used).max(1);
-                            let mut next = Self::build(sys, AUTO_STIFF, false, t, y, q, tol);
-                            if let Active::Rodas4(r) = &mut next {
-                                r.set_step(h);
-                                r.set_stats(after);
-                            } else if let Active::Radau5(r) = &mut next {
-                                r.set_step(h);
-                                r.set_stats(after);
-                            }
-                            self.active = next;
-                            let result = self.advance_sampled(sys, t_end, samples, out);
-                            each!(&mut self.active, i => i.tol.max_steps = budget);
-                            return result;
+                r.advance_to(sys, t_end)?;
+                if samples.last().is_some_and(|&s| s >= t_end) {
+                    out(t_end, r.y(), r.q());
+                }
+                Ok(())
+            }
+            Active::Rodas4(r) => r.advance_to(sys, t_end, samples, out),
+            Active::Dopri5(d) => {
+                let before = d.stats();
+                match d.advance_to(sys, t_end, samples, out)? {
+                    Progress::Reached => Ok(()),
+                    Progress::Stiff => {
+                        // Hand over to the implicit method, with the step size, the
+                        // counters and what is left of this call's budget.
+                        let after = d.stats();
+                        let used =
+                            (after.accepted + after.rejected) - (before.accepted + before.rejected);
+                        let mut tol = d.tol;
+                        let budget = tol.max_steps;
+                        let (t, h) = (d.t(), d.h());
+                        let (y, q) = (d.y().to_vec(), d.q().to_vec());
+                        tol.max_steps = tol.max_steps.saturating_sub(used).max(1);
+                        let mut next = Self::build(sys, AUTO_STIFF, false, t, y, q, tol);
+                        if let Active::Rodas4(r) = &mut next {
+                            r.set_step(h);
+                            r.set_stats(after);
+                        } else if let Active::Radau5(r) = &mut next {
+                            r.set_step(h);
+                            r.set_stats(after);
                         }
+                        self.active = next;
+                        let result = self.advance_sampled(sys, t_end, samples, out);
+                        each!(&mut self.active, i => i.tol.max_steps = budget);
+                        result
                     }
                 }
             }
@@ -547,8 +549,14 @@ mod tests {
                 .unwrap();
                 let t: f64 = 10.0;
                 assert!((s.y()[0] - t.sin()).abs() < 1e-6, "{m} lambda {lambda}");
-                assert!((s.q()[0] - (1.0 - t.cos())).abs() < 1e-6, "{m} lambda {lambda}");
-                assert!(worst < 1e-6, "{m} lambda {lambda}: dense output error {worst:e}");
+                assert!(
+                    (s.q()[0] - (1.0 - t.cos())).abs() < 1e-6,
+                    "{m} lambda {lambda}"
+                );
+                assert!(
+                    worst < 1e-6,
+                    "{m} lambda {lambda}: dense output error {worst:e}"
+                );
             }
         }
     }

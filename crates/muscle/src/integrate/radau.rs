@@ -33,7 +33,7 @@
 //!
 //! The complete integrator state is a plain `Clone` value (the FMU saves and restores it).
 
-use super::{StiffSystem, Stats, Tolerances};
+use super::{Stats, StiffSystem, Tolerances};
 use crate::banded::{Jacobian, NewtonMatrix};
 use num_complex::Complex64;
 use std::sync::OnceLock;

@@ -36,7 +36,7 @@
 //! Newton iterate, about seven times). The quadratures are not part of the error norm:
 //! the state's error controls the step.
 
-use super::{weighted_sq, StiffSystem, Stats, Tolerances};
+use super::{weighted_sq, Samples, Stats, StiffSystem, Tolerances};
 use crate::banded::{Jacobian, NewtonMatrix};
 
 /// RODAS4 coefficients (Hairer & Wanner; `gamma = 1/4`).
@@ -49,7 +49,12 @@ mod tableau {
         [0.0; 4],
         [1.544, 0.0, 0.0, 0.0],
         [0.9466785280815826, 0.2557011698983284, 0.0, 0.0],
-        [3.314825187068521, 2.896124015972201, 0.9986419139977817, 0.0],
+        [
+            3.314825187068521,
+            2.896124015972201,
+            0.9986419139977817,
+            0.0,
+        ],
         [
             1.221224509226641,
             6.019134481288629,
@@ -322,7 +327,7 @@ impl Rodas4 {
         sys: &S,
         t_end: f64,
         samples: &[f64],
-        out: &mut dyn FnMut(f64, &[f64], &[f64]),
+        out: &mut Samples<'_>,
     ) -> crate::Result<()> {
         let n = self.y.len();
         let nq = self.q.len();
@@ -349,7 +354,7 @@ impl Rodas4 {
         sys: &S,
         t_end: f64,
         samples: &[f64],
-        out: &mut dyn FnMut(f64, &[f64], &[f64]),
+        out: &mut Samples<'_>,
         work: &mut Work,
     ) -> crate::Result<()> {
         use tableau::{A, C, CC, D, GAMMA, H};
@@ -493,9 +498,8 @@ impl Rodas4 {
                 let t_new = if last { t_end } else { self.t + h };
                 sys.rhs(t_new, ynew, fnew, Some(gnew));
                 self.stats.rhs_evals += 1;
-                let dense_h = |k: usize, j: usize| -> f64 {
-                    (0..5).map(|m| H[k][m] * u[m][j]).sum()
-                };
+                let dense_h =
+                    |k: usize, j: usize| -> f64 { (0..5).map(|m| H[k][m] * u[m][j]).sum() };
                 if nq > 0 {
                     for j in 0..n {
                         yd[j] = dense(0.5, self.y[j], ynew[j], dense_h(0, j), dense_h(1, j));
@@ -521,14 +525,19 @@ impl Rodas4 {
                             sys.rhs(ts, yd, fs, Some(qd));
                             let gs = qd.clone();
                             for j in 0..n {
-                                ys[j] =
-                                    dense(0.5 * s, self.y[j], ynew[j], dense_h(0, j), dense_h(1, j));
+                                ys[j] = dense(
+                                    0.5 * s,
+                                    self.y[j],
+                                    ynew[j],
+                                    dense_h(0, j),
+                                    dense_h(1, j),
+                                );
                             }
                             sys.rhs(self.t + 0.5 * s * h, ys, fs, Some(gmid));
                             self.stats.rhs_evals += 2;
                             for m in 0..nq {
-                                qd[m] = self.q[m]
-                                    + s * h / 6.0 * (self.g0[m] + 4.0 * gmid[m] + gs[m]);
+                                qd[m] =
+                                    self.q[m] + s * h / 6.0 * (self.g0[m] + 4.0 * gmid[m] + gs[m]);
                             }
                         }
                         out(ts, yd, qd);
