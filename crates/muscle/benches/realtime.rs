@@ -5,7 +5,8 @@
 //! `cargo bench -p muscle --bench realtime` — for each model, runs the oscillator-coupled
 //! muscle to steady state (not timed), then times 10 steady cycles (f = 1 Hz, u_max = 1,
 //! fast fibres, Table 2.3), single thread, best of several repetitions, and prints
-//! simulated seconds per wall second:
+//! simulated seconds per second of the thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`: the
+//! machine is shared, and wall time would count the others' load):
 //!
 //! - at the default tolerances (`rtol = atol = 1e-6`), for each path;
 //! - at equal accuracy: each path at the loosest tolerance of 1e-6, 3e-7, 1e-7, ... whose
@@ -15,7 +16,8 @@
 //! Floors: at equal accuracy the root model >= 3x and the 16-mass chain at s = 1 >= 2.5x
 //! faster; at the defaults root >= 30 000x, 16 masses (s = 1) >= 1 000x, (s = 100) >= 400x,
 //! 64 masses >= 250x real time. A name filter runs only the matching cases:
-//! `cargo bench -p muscle --bench realtime -- root`; `--table` also prints every rung.
+//! `cargo bench -p muscle --bench realtime -- root`; `--table` also prints every rung,
+//! `--quick` only the default tolerances.
 use muscle::analysis::{run_cycles, CycleOptions};
 use muscle::chain::{quad, Chain, EndCondition};
 use muscle::curves::{CurveEvaluation, MuscleCurves};
@@ -23,7 +25,29 @@ use muscle::excitation::SquareWave;
 use muscle::integrate::{Method, Tolerances};
 use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
-use std::time::Instant;
+
+/// `struct timespec` of Linux x86_64 / aarch64.
+#[repr(C)]
+struct Timespec {
+    sec: i64,
+    nsec: i64,
+}
+
+extern "C" {
+    fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+}
+
+/// CPU time of the calling thread (s).
+fn thread_cpu_time() -> f64 {
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut ts = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: clock_gettime from the C library std links; ts is a valid out pointer.
+    let r = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if r != 0 {
+        return f64::NAN;
+    }
+    ts.sec as f64 + ts.nsec as f64 * 1e-9
+}
 
 /// W* accuracy at which the paths are compared (relative).
 const EQUAL_ACCURACY: f64 = 1e-7;
@@ -46,6 +70,18 @@ const OLD: Path = Path {
 const NEW: Path = Path {
     label: "new: auto, compiled curves",
     method: Method::Auto,
+    curves: CurveEvaluation::Compiled,
+};
+/// Radau IIA with the compiled curves (what the curves alone gain).
+const RADAU_COMPILED: Path = Path {
+    label: "radau5, compiled curves",
+    method: Method::Radau5,
+    curves: CurveEvaluation::Compiled,
+};
+/// RODAS4 with the compiled curves (what `auto` runs on the chain).
+const RODAS_COMPILED: Path = Path {
+    label: "rodas4, compiled curves",
+    method: Method::Rodas4,
     curves: CurveEvaluation::Compiled,
 };
 /// The reference: Radau IIA at rtol 1e-11 with the exact inversion.
@@ -101,9 +137,9 @@ fn measure(case: &Case, path: Path, rtol: f64) -> Result<Timing, muscle::Error> 
         let mut s = start.clone();
         let (w0, a0, r0) = (s.q()[quad::W_END], s.stats().accepted, s.stats().rhs_evals);
         let t_end = s.t() + 10.0;
-        let t = Instant::now();
+        let t = thread_cpu_time();
         s.advance_with(&exc, t_end)?;
-        best = best.min(t.elapsed().as_secs_f64());
+        best = best.min(thread_cpu_time() - t);
         out = Some(Timing {
             w_star: (s.q()[quad::W_END] - w0) / mass / 10.0,
             wall: best,
@@ -117,7 +153,7 @@ fn measure(case: &Case, path: Path, rtol: f64) -> Result<Timing, muscle::Error> 
 
 fn describe(t: &Timing, reference: f64) -> String {
     format!(
-        "{:>8.0}x real time  (10 cycles {:>8.3} ms; {:>5} steps, {:>6} rhs; {}; W* error {:.1e})",
+        "{:>8.0}x real time  (10 cycles {:>8.3} ms CPU; {:>5} steps, {:>6} rhs; {}; W* error {:.1e})",
         10.0 / t.wall,
         t.wall * 1e3,
         t.steps,
@@ -160,7 +196,7 @@ fn verdict(value: f64, floor: f64) -> &'static str {
     }
 }
 
-fn run_case(case: &Case, table: bool) -> Result<(), Box<dyn std::error::Error>> {
+fn run_case(case: &Case, table: bool, quick: bool) -> Result<(), Box<dyn std::error::Error>> {
     println!("{}", case.name);
     let reference = measure(case, REFERENCE, 1e-11)?.w_star;
     let default_tol = Tolerances::default().rtol;
@@ -168,6 +204,12 @@ fn run_case(case: &Case, table: bool) -> Result<(), Box<dyn std::error::Error>> 
     let new = measure(case, NEW, default_tol)?;
     println!("  default tolerances (rtol = atol = {default_tol:e}):");
     println!("    {:<27} {}", OLD.label, describe(&old, reference));
+    for p in [RADAU_COMPILED, RODAS_COMPILED] {
+        if case.n_masses > 0 || p.method == Method::Radau5 {
+            let t = measure(case, p, default_tol)?;
+            println!("    {:<27} {}", p.label, describe(&t, reference));
+        }
+    }
     println!("    {:<27} {}", NEW.label, describe(&new, reference));
     println!(
         "    new default: {:.0}x real time, floor {:.0}x: {}; {:.2}x the old path",
@@ -176,6 +218,9 @@ fn run_case(case: &Case, table: bool) -> Result<(), Box<dyn std::error::Error>> 
         verdict(10.0 / new.wall, case.floor),
         old.wall / new.wall
     );
+    if quick {
+        return Ok(());
+    }
     println!("  equal accuracy (W* within {EQUAL_ACCURACY:e} of Radau IIA at 1e-11):");
     let old_eq = at_equal_accuracy(case, OLD, reference, table)?;
     let new_eq = at_equal_accuracy(case, NEW, reference, table)?;
@@ -214,6 +259,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let args: Vec<String> = std::env::args().skip(1).collect();
     let table = args.iter().any(|a| a == "--table");
+    let quick = args.iter().any(|a| a == "--quick");
     let filter: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
     let cases = [
         Case {
@@ -247,7 +293,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ];
     for case in &cases {
         if filter.is_empty() || filter.iter().any(|f| case.name.contains(f.as_str())) {
-            run_case(case, table)?;
+            run_case(case, table, quick)?;
         }
     }
     Ok(())

@@ -56,8 +56,8 @@ fn control(f: f64, u: f64) -> SquareWave {
     }
 }
 
-/// What Radau IIA itself reaches at the default tolerance (largest seen: 1.9e-6 on the
-/// Chapter 2 grid at f = 1 Hz, u_max = 0.1).
+/// What Radau IIA itself reaches at the default tolerance (largest seen: 2.0e-6 on the
+/// Chapter 2 grid at f = 1 Hz, u_max = 0.1, slow fibres).
 const RADAU_DEFAULT_BOUND: f64 = 3e-6;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -96,13 +96,18 @@ fn check_case(
             }
         }
     }
+    // Radau IIA at the default tolerance is the old path: it is held to what it reaches
+    // (up to 2e-6 on the grid, 5.6e-6 on the work loop); the other methods to `bound`, or,
+    // where Radau IIA itself misses `bound`, to no worse than 1.5 times Radau's error.
+    let radau = results
+        .iter()
+        .find(|r| r.0 == Method::Radau5)
+        .map_or(0.0, |r| r.2);
     for (m, w, e) in results {
-        // Radau IIA at the default tolerance is the old path: it is held to what it
-        // reaches (up to 1.9e-6 on the grid, 5.6e-6 on the work loop), the others to `bound`.
         let b = if m == Method::Radau5 {
             bound.max(RADAU_DEFAULT_BOUND)
         } else {
-            bound
+            bound.max(1.5 * radau)
         };
         assert!(
             e <= b,

@@ -112,7 +112,7 @@ mod tableau {
 /// error test, so that a tolerance means about the `W*` accuracy it gives Radau IIA
 /// (measured at the same requested tolerance: 2-5 times Radau's error without it; see
 /// `docs/performance.md`).
-pub const TOL_CALIBRATION: f64 = 10.0;
+pub const TOL_CALIBRATION: f64 = 3.0;
 
 const SAFE: f64 = 0.9;
 const FAC_LO: f64 = 1.0 / 6.0;
