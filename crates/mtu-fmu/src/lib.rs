@@ -38,7 +38,9 @@
 //! its message, naming the field, is logged with `fmi2Error`. `probe_index` (tunable) picks
 //! the point mass the probe outputs follow, 1-based from the fixed end; 0 means mass `N`
 //! (the muscle's moving end). Set `metabolics = false` to skip the six cost models (about a
-//! third of the run time); the metabolic outputs are then NaN.
+//! third of the run time); the metabolic outputs are then NaN. `integrator` names the
+//! integration method ([`muscle::integrate::Method`]: `auto`, the default, `radau5`, the
+//! reference, `rodas4` or `dopri5`); an unknown name is rejected when set, naming the choices.
 //!
 //! # FMU state
 //!
@@ -629,7 +631,7 @@ fn read_opt_f64(r: &mut ByteReader) -> ModelResult<Option<f64>> {
 impl Model for MtuFmu {
     fn info() -> ModelInfo {
         let mut i = ModelInfo::new("mtu", "mtu");
-        i.description = "Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; Radau IIA integration with error control".into();
+        i.description = "Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; error-controlled integration (parameter integrator: auto, radau5, rodas4, dopri5)".into();
         i.author = "muscle-mass project".into();
         i.version = env!("CARGO_PKG_VERSION").into();
         i.license = "MIT OR Apache-2.0".into();
