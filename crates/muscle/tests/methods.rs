@@ -208,7 +208,8 @@ fn chapter4_work_loop() {
     check_case("chapter 4 work loop", false, 1e-5, &workloop_w_star);
 }
 
-/// Auto runs the massless model explicitly and the chain with the Rosenbrock method.
+/// Auto runs the massless model explicitly, the oscillator-loaded chain with the Rosenbrock
+/// method and the chain under a prescribed motion with Radau IIA.
 #[test]
 fn auto_picks_per_system() {
     let p = MuscleParams::preset("fibre_bundle_fast").unwrap();
@@ -224,7 +225,15 @@ fn auto_picks_per_system() {
     assert_eq!(root.method(), Method::Auto);
     assert_eq!(root.active_method(), Method::Dopri5);
     let chain = build(16);
-    assert_eq!(chain.active_method(), muscle::integrate::AUTO_STIFF);
+    assert_eq!(chain.active_method(), Method::Rodas4);
+    // Under a prescribed motion (not autonomous) the chain runs Radau IIA.
+    let mut p = p.clone();
+    p.n_masses = 16;
+    let l0 = p.derived().l0;
+    let motion = Motion::sinusoid(l0, 0.05 * l0, 2.0);
+    let chain = Chain::new(p, EndCondition::Prescribed(motion), None).unwrap();
+    let driven = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
+    assert_eq!(driven.active_method(), Method::Radau5);
 }
 
 /// Names round-trip and an unknown name is rejected with the list of names.

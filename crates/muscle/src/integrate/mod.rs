@@ -12,9 +12,13 @@
 //!   the non-stiff massless model.
 //!
 //! **`Method::Auto`** starts a system that says it is stiff ([`StiffSystem::is_stiff`])
-//! with [`AUTO_STIFF`], any other with [`Dopri5`]; when the explicit method's stiffness
-//! check fires, the system is handed to [`AUTO_STIFF`] at that step (with the step size
-//! and counters) for the rest of the run.
+//! with the implicit method [`auto_stiff`] picks for it, any other with [`Dopri5`]; when
+//! the explicit method's stiffness check fires, the system is handed to that implicit
+//! method at that step (with the step size and counters) for the rest of the run.
+//! [`auto_stiff`]: [`Rodas4`] for an autonomous system (the chain on the oscillator),
+//! [`Radau5`] for one driven by a prescribed motion (the Chapter 4 work loop, the mtu FMU),
+//! where RODAS4's `W*` was ten times less accurate at the same tolerance (measured: 1.7e-5
+//! against 1.6e-6 relative for 16 masses at the default tolerance).
 
 mod dopri5;
 mod radau;
@@ -204,8 +208,8 @@ pub(crate) fn check_restored(
 /// An integration method, chosen by name or per system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
-    /// Per system: [`Dopri5`] with its stiffness check for a non-stiff system, else
-    /// [`AUTO_STIFF`].
+    /// Per system: [`Dopri5`] with its stiffness check for a non-stiff system, else the
+    /// implicit method of [`auto_stiff`].
     #[default]
     Auto,
     /// 3-stage Radau IIA ([`Radau5`]), the reference.
@@ -216,9 +220,15 @@ pub enum Method {
     Dopri5,
 }
 
-/// The implicit method [`Method::Auto`] uses for stiff systems (chosen by measurement, see
-/// `docs/performance.md`).
-pub const AUTO_STIFF: Method = Method::Rodas4;
+/// The implicit method [`Method::Auto`] uses for a stiff system (chosen by measurement, see
+/// `docs/performance.md`): RODAS4 if the system is autonomous, else Radau IIA.
+pub fn auto_stiff<S: StiffSystem>(sys: &S) -> Method {
+    if sys.is_autonomous() {
+        Method::Rodas4
+    } else {
+        Method::Radau5
+    }
+}
 
 impl Method {
     /// Every method, in the order of their tags.
@@ -317,7 +327,7 @@ impl Solver {
         tol: Tolerances,
     ) -> Self {
         let concrete = match method {
-            Method::Auto if sys.is_stiff() => AUTO_STIFF,
+            Method::Auto if sys.is_stiff() => auto_stiff(sys),
             m => m,
         };
         let active = Self::build(sys, concrete, method == Method::Auto, t0, y0, q0, tol);
@@ -429,7 +439,7 @@ impl Solver {
                         let (t, h) = (d.t(), d.h());
                         let (y, q) = (d.y().to_vec(), d.q().to_vec());
                         tol.max_steps = tol.max_steps.saturating_sub(used).max(1);
-                        let mut next = Self::build(sys, AUTO_STIFF, false, t, y, q, tol);
+                        let mut next = Self::build(sys, auto_stiff(sys), false, t, y, q, tol);
                         if let Active::Rodas4(r) = &mut next {
                             r.set_step(h);
                             r.set_stats(after);
@@ -562,7 +572,7 @@ mod tests {
     }
 
     /// `auto` starts with the explicit pair; on a stiff system its stiffness check hands
-    /// over to the implicit method, which then takes few steps. A snapshot taken after the
+    /// over to the implicit method (Radau IIA: the system is not autonomous), which then takes few steps. A snapshot taken after the
     /// hand-over restores into a solver that is still explicit and continues identically.
     #[test]
     fn auto_hands_a_stiff_system_to_the_implicit_method() {
@@ -570,7 +580,7 @@ mod tests {
         let mut s = Solver::new(&sys, Method::Auto, 0.0, vec![0.0, 0.0], vec![0.0], tol());
         assert_eq!(s.active_method(), Method::Dopri5);
         s.advance_to(&sys, 1.0).unwrap();
-        assert_eq!(s.active_method(), AUTO_STIFF);
+        assert_eq!(s.active_method(), Method::Radau5);
         assert_eq!(s.method(), Method::Auto);
         assert!((s.y()[0] - 1f64.sin()).abs() < 1e-6);
         // The explicit method alone would need h ~ 3.3e-6: ~3e5 steps per second.
@@ -581,7 +591,7 @@ mod tests {
         let mut r = Solver::new(&sys, Method::Auto, 0.0, vec![0.0, 0.0], vec![0.0], tol());
         r.read_state(&sys, &mut crate::snapshot::Reader::new(&bytes))
             .unwrap();
-        assert_eq!(r.active_method(), AUTO_STIFF);
+        assert_eq!(r.active_method(), Method::Radau5);
         s.advance_to(&sys, 2.0).unwrap();
         r.advance_to(&sys, 2.0).unwrap();
         assert_eq!(s.y(), r.y());
