@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="mtu" guid="{8838f985-29f0-e73b-402b-865fa3852fda}" description="Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; error-controlled integration (parameter integrator: auto, radau5, rodas4, dopri5)" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="mtu" guid="{b89ff352-02f9-3283-4147-5d0abbb941c2}" description="Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; error-controlled integration (parameter integrator: auto, radau5, rodas4, dopri5)" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="mtu" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -243,7 +243,7 @@
       <String start="fast"/>
     </ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="integrator" valueReference="203" description="Integration method: auto (explicit Dormand-Prince 5(4) for the massless model without tendon, handing over to Radau IIA if it turns stiff; Radau IIA otherwise), radau5 (Radau IIA, the reference), rodas4 (Rosenbrock RODAS4) or dopri5 (explicit Dormand-Prince 5(4))" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="integrator" valueReference="203" description="Integration method: auto (the default; under the prescribed MTU length it is Radau IIA), radau5 (Radau IIA, the reference), rodas4 (Rosenbrock RODAS4, one LU per step) or dopri5 (explicit Dormand-Prince 5(4), for the massless model only: it crawls on a stiff chain)" causality="parameter" variability="fixed" initial="exact">
       <String start="auto"/>
     </ScalarVariable>
     <!-- index 50 -->

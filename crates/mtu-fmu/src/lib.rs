@@ -708,7 +708,7 @@ impl Model for MtuFmu {
             Variable::string(FIBRE_TYPE, "fibre_type").parameter(Fixed).start(params::fibre_name(p.fibre_type))
                 .description("Fibre type \"fast\" or \"slow\" (selects the metabolic constants)"),
             Variable::string(INTEGRATOR, "integrator").parameter(Fixed).start(Method::Auto.name())
-                .description("Integration method: auto (explicit Dormand-Prince 5(4) for the massless model without tendon, handing over to Radau IIA if it turns stiff; Radau IIA otherwise), radau5 (Radau IIA, the reference), rodas4 (Rosenbrock RODAS4) or dopri5 (explicit Dormand-Prince 5(4))"),
+                .description("Integration method: auto (the default; under the prescribed MTU length it is Radau IIA), radau5 (Radau IIA, the reference), rodas4 (Rosenbrock RODAS4, one LU per step) or dopri5 (explicit Dormand-Prince 5(4), for the massless model only: it crawls on a stiff chain)"),
             Variable::integer(N_MASSES, "n_masses").parameter(Fixed).start(p.n_masses as i32).min(0.0).max(256.0)
                 .description("Number of point masses N; 0 = massless root model"),
             par(SCALE, "scale", "1", p.scale, "Geometric length scale s (> 0)"),

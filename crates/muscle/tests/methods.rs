@@ -208,8 +208,8 @@ fn chapter4_work_loop() {
     check_case("chapter 4 work loop", false, 1e-5, &workloop_w_star);
 }
 
-/// Auto runs the massless model explicitly, the oscillator-loaded chain with the Rosenbrock
-/// method and the chain under a prescribed motion with Radau IIA.
+/// Auto runs the oscillator-loaded massless model explicitly, the oscillator-loaded chain
+/// with the Rosenbrock method, and under a prescribed motion (massless or not) Radau IIA.
 #[test]
 fn auto_picks_per_system() {
     let p = MuscleParams::preset("fibre_bundle_fast").unwrap();
@@ -231,6 +231,12 @@ fn auto_picks_per_system() {
     p.n_masses = 16;
     let l0 = p.derived().l0;
     let motion = Motion::sinusoid(l0, 0.05 * l0, 2.0);
+    let chain = Chain::new(p, EndCondition::Prescribed(motion), None).unwrap();
+    let driven = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
+    assert_eq!(driven.active_method(), Method::Radau5);
+    let mut p = MuscleParams::preset("rat_plantaris").unwrap();
+    p.n_masses = 0;
+    p.tendon = false;
     let chain = Chain::new(p, EndCondition::Prescribed(motion), None).unwrap();
     let driven = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
     assert_eq!(driven.active_method(), Method::Radau5);

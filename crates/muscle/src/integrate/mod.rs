@@ -11,14 +11,17 @@
 //! - [`Dopri5`]: explicit Dormand-Prince 5(4) with dense output and a stiffness check. For
 //!   the non-stiff massless model.
 //!
-//! **`Method::Auto`** starts a system that says it is stiff ([`StiffSystem::is_stiff`])
-//! with the implicit method [`auto_stiff`] picks for it, any other with [`Dopri5`]; when
-//! the explicit method's stiffness check fires, the system is handed to that implicit
-//! method at that step (with the step size and counters) for the rest of the run.
-//! [`auto_stiff`]: [`Rodas4`] for an autonomous system (the chain on the oscillator),
-//! [`Radau5`] for one driven by a prescribed motion (the Chapter 4 work loop, the mtu FMU),
-//! where RODAS4's `W*` was ten times less accurate at the same tolerance (measured: 1.7e-5
-//! against 1.6e-6 relative for 16 masses at the default tolerance).
+//! **`Method::Auto`** picks per system ([`auto_method`]), by measurement (see
+//! `docs/performance.md` and `docs/model.md` section 8.7): for an autonomous system
+//! ([`StiffSystem::is_autonomous`]: the model on the oscillator load) [`Dopri5`] if it is not
+//! stiff ([`StiffSystem::is_stiff`]: the massless model), [`Rodas4`] if it is; for a system
+//! driven by a prescribed motion (the Chapter 4 work loop, the mtu FMU) [`Radau5`]. Under a
+//! prescribed motion the length crosses `v = 0` with the muscle active, where `F_V` is only C1,
+//! and the embedded estimates of DOPRI5 and RODAS4 under-resolve the step across it: their
+//! `W` was 5-10 times less accurate than Radau IIA's at the same tolerance (massless, constant
+//! excitation 0.8, one 0.5 s cycle: DOPRI5 4.8e-5, Radau IIA below 1e-5; 16 masses: RODAS4
+//! 1.7e-5, Radau IIA 1.6e-6). When the explicit method's stiffness check fires, the system is
+//! handed to [`Rodas4`] at that step (with the step size and counters) for the rest of the run.
 
 mod dopri5;
 mod radau;
@@ -208,8 +211,7 @@ pub(crate) fn check_restored(
 /// An integration method, chosen by name or per system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
-    /// Per system: [`Dopri5`] with its stiffness check for a non-stiff system, else the
-    /// implicit method of [`auto_stiff`].
+    /// Per system, see [`auto_method`].
     #[default]
     Auto,
     /// 3-stage Radau IIA ([`Radau5`]), the reference.
@@ -220,13 +222,16 @@ pub enum Method {
     Dopri5,
 }
 
-/// The implicit method [`Method::Auto`] uses for a stiff system (chosen by measurement, see
-/// `docs/performance.md`): RODAS4 if the system is autonomous, else Radau IIA.
-pub fn auto_stiff<S: StiffSystem>(sys: &S) -> Method {
-    if sys.is_autonomous() {
+/// The method [`Method::Auto`] runs a system with: [`Method::Radau5`] unless the system is
+/// autonomous, then [`Method::Rodas4`] if it is stiff, else [`Method::Dopri5`] (with its
+/// stiffness check handing over to RODAS4).
+pub fn auto_method<S: StiffSystem>(sys: &S) -> Method {
+    if !sys.is_autonomous() {
+        Method::Radau5
+    } else if sys.is_stiff() {
         Method::Rodas4
     } else {
-        Method::Radau5
+        Method::Dopri5
     }
 }
 
@@ -327,7 +332,7 @@ impl Solver {
         tol: Tolerances,
     ) -> Self {
         let concrete = match method {
-            Method::Auto if sys.is_stiff() => auto_stiff(sys),
+            Method::Auto => auto_method(sys),
             m => m,
         };
         let active = Self::build(sys, concrete, method == Method::Auto, t0, y0, q0, tol);
@@ -439,7 +444,7 @@ impl Solver {
                         let (t, h) = (d.t(), d.h());
                         let (y, q) = (d.y().to_vec(), d.q().to_vec());
                         tol.max_steps = tol.max_steps.saturating_sub(used).max(1);
-                        let mut next = Self::build(sys, auto_stiff(sys), false, t, y, q, tol);
+                        let mut next = Self::build(sys, Method::Rodas4, false, t, y, q, tol);
                         if let Active::Rodas4(r) = &mut next {
                             r.set_step(h);
                             r.set_stats(after);
@@ -571,31 +576,83 @@ mod tests {
         }
     }
 
+    /// An autonomous stiff system declared non-stiff: `y_0' = -lambda (y_0 - y_1)` relaxes
+    /// onto the harmonic oscillator `y_1 = sin t`, `y_2 = cos t`; `q' = y_1`.
+    struct Relax {
+        lambda: f64,
+    }
+    impl StiffSystem for Relax {
+        fn n_head(&self) -> usize {
+            0
+        }
+        fn n_body(&self) -> usize {
+            3
+        }
+        fn bandwidths(&self) -> (usize, usize) {
+            (2, 2)
+        }
+        fn n_quad(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>) {
+            dy[0] = -self.lambda * (y[0] - y[1]);
+            dy[1] = y[2];
+            dy[2] = -y[1];
+            if let Some(g) = g {
+                g[0] = y[1];
+            }
+        }
+        fn jacobian(&self, _t: f64, _y: &[f64], jac: &mut Jacobian) {
+            jac.clear();
+            jac.body.set(0, 0, -self.lambda);
+            jac.body.set(0, 1, self.lambda);
+            jac.body.set(1, 2, 1.0);
+            jac.body.set(2, 1, -1.0);
+        }
+        fn scales(&self, s: &mut [f64]) {
+            s.iter_mut().for_each(|v| *v = 1.0);
+        }
+        fn is_autonomous(&self) -> bool {
+            true
+        }
+        fn is_stiff(&self) -> bool {
+            false
+        }
+    }
+
     /// `auto` starts with the explicit pair; on a stiff system its stiffness check hands
-    /// over to the implicit method (Radau IIA: the system is not autonomous), which then takes few steps. A snapshot taken after the
-    /// hand-over restores into a solver that is still explicit and continues identically.
+    /// over to RODAS4, which then takes few steps. A snapshot taken after the hand-over
+    /// restores into a solver that is still explicit and continues identically. A system
+    /// that is not autonomous runs Radau IIA.
     #[test]
     fn auto_hands_a_stiff_system_to_the_implicit_method() {
-        let sys = Pr { lambda: 1e6 };
-        let mut s = Solver::new(&sys, Method::Auto, 0.0, vec![0.0, 0.0], vec![0.0], tol());
+        let sys = Relax { lambda: 1e6 };
+        let y0 = vec![0.0, 0.0, 1.0];
+        let mut s = Solver::new(&sys, Method::Auto, 0.0, y0.clone(), vec![0.0], tol());
         assert_eq!(s.active_method(), Method::Dopri5);
         s.advance_to(&sys, 1.0).unwrap();
-        assert_eq!(s.active_method(), Method::Radau5);
+        assert_eq!(s.active_method(), Method::Rodas4);
         assert_eq!(s.method(), Method::Auto);
-        assert!((s.y()[0] - 1f64.sin()).abs() < 1e-6);
+        assert!((s.y()[1] - 1f64.sin()).abs() < 1e-6);
+        assert!((s.y()[0] - 1f64.sin()).abs() < 1e-5);
+        assert!((s.q()[0] - (1.0 - 1f64.cos())).abs() < 1e-6);
         // The explicit method alone would need h ~ 3.3e-6: ~3e5 steps per second.
         assert!(s.stats().accepted < 5_000, "{:?}", s.stats());
 
         let mut bytes = Vec::new();
         s.write_state(&mut crate::snapshot::Writer::new(&mut bytes));
-        let mut r = Solver::new(&sys, Method::Auto, 0.0, vec![0.0, 0.0], vec![0.0], tol());
+        let mut r = Solver::new(&sys, Method::Auto, 0.0, y0, vec![0.0], tol());
         r.read_state(&sys, &mut crate::snapshot::Reader::new(&bytes))
             .unwrap();
-        assert_eq!(r.active_method(), Method::Radau5);
+        assert_eq!(r.active_method(), Method::Rodas4);
         s.advance_to(&sys, 2.0).unwrap();
         r.advance_to(&sys, 2.0).unwrap();
         assert_eq!(s.y(), r.y());
         assert_eq!(s.q(), r.q());
+
+        let pr = Pr { lambda: 1e6 };
+        let p = Solver::new(&pr, Method::Auto, 0.0, vec![0.0, 0.0], vec![0.0], tol());
+        assert_eq!(p.active_method(), Method::Radau5);
     }
 
     /// The explicit method chosen by name does not hand over: on the stiff system it runs
