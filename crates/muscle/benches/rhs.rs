@@ -6,9 +6,12 @@
 //! along one steady cycle, then times `Chain::rhs` (with the quadrature integrands, as the
 //! integrator calls it) over those states for the same model built with
 //! `CurveEvaluation::Exact` and with `CurveEvaluation::Compiled` (the default), alternating
-//! the two, best of several rounds. Also prints the cost of one evaluation of each curve at
+//! the two, best of many short rounds. Also prints the cost of one evaluation of each curve at
 //! the states' `l^` and `v^`, and the same for the 16-mass chain. Target: root model
 //! <= 60 ns per right-hand side (compiled).
+//!
+//! Arguments pick parts (for profiling, e.g. under `valgrind --tool=callgrind`): `root`,
+//! `chain`, `curves` run only those cases; `compiled` or `exact` times only that path.
 use muscle::analysis::{run_cycles, CycleOptions};
 use muscle::chain::{Chain, EndCondition};
 use muscle::curves::{BezierCurve, CurveEvaluation, MuscleCurves};
@@ -20,6 +23,10 @@ use std::hint::black_box;
 use std::time::Instant;
 
 type BenchResult<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// Timing rounds per case. Rounds are short (well under a millisecond) so that the best
+/// of them is a round no other process interrupted, on a shared machine too.
+const ROUNDS: usize = 300;
 
 /// The model with the given curve evaluation and states along one steady cycle.
 fn model(n_masses: usize, mode: CurveEvaluation) -> BenchResult<Chain> {
@@ -77,8 +84,43 @@ fn time_curve(curve: &BezierCurve, xs: &[f64], passes: usize) -> f64 {
     start.elapsed().as_secs_f64() * 1e9 / (passes * xs.len()) as f64
 }
 
+/// Which parts of the benchmark run (all by default).
+struct Selection {
+    cases: Vec<String>,
+    exact: bool,
+    compiled: bool,
+}
+
+impl Selection {
+    fn from_args() -> Self {
+        let args: Vec<String> = std::env::args()
+            .skip(1)
+            .filter(|a| !a.starts_with('-'))
+            .collect();
+        let only_exact = args.iter().any(|a| a == "exact");
+        let only_compiled = args.iter().any(|a| a == "compiled");
+        Selection {
+            cases: args
+                .into_iter()
+                .filter(|a| a != "exact" && a != "compiled")
+                .collect(),
+            exact: !only_compiled || only_exact,
+            compiled: !only_exact || only_compiled,
+        }
+    }
+
+    fn runs(&self, case: &str) -> bool {
+        self.cases.is_empty() || self.cases.iter().any(|c| c == case)
+    }
+}
+
 /// Best-of-`rounds` timings of the exact and the compiled model, alternating.
-fn compare(n_masses: usize, passes: usize, rounds: usize) -> BenchResult<(f64, f64)> {
+fn compare(
+    sel: &Selection,
+    n_masses: usize,
+    passes: usize,
+    rounds: usize,
+) -> BenchResult<(f64, f64)> {
     let states = steady_states(n_masses, 2000)?;
     let exact = model(n_masses, CurveEvaluation::Exact)?;
     let compiled = model(n_masses, CurveEvaluation::Compiled)?;
@@ -94,8 +136,12 @@ fn compare(n_masses: usize, passes: usize, rounds: usize) -> BenchResult<(f64, f
     }
     let (mut best_e, mut best_c) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..rounds {
-        best_e = best_e.min(time_rhs(&exact, &states, passes));
-        best_c = best_c.min(time_rhs(&compiled, &states, passes));
+        if sel.exact {
+            best_e = best_e.min(time_rhs(&exact, &states, passes));
+        }
+        if sel.compiled {
+            best_c = best_c.min(time_rhs(&compiled, &states, passes));
+        }
     }
     let name = if n_masses == 0 {
         "root model".to_string()
@@ -111,17 +157,25 @@ fn compare(n_masses: usize, passes: usize, rounds: usize) -> BenchResult<(f64, f
 
 fn main() -> BenchResult<()> {
     println!(
-        "single thread; {} logical cores; best of 7 rounds, exact and compiled alternating",
+        "single thread; {} logical cores; best of {ROUNDS} short rounds, exact and compiled alternating",
         std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1)
     );
-    let (_, root) = compare(0, 200, 7)?;
-    println!(
-        "root model target <= 60 ns per right-hand side (compiled): {}",
-        if root <= 60.0 { "met" } else { "NOT met" }
-    );
-    compare(16, 20, 7)?;
+    let sel = Selection::from_args();
+    if sel.runs("root") {
+        let (_, root) = compare(&sel, 0, 2, ROUNDS)?;
+        println!(
+            "root model target <= 60 ns per right-hand side (compiled): {}",
+            if root <= 60.0 { "met" } else { "NOT met" }
+        );
+    }
+    if sel.runs("chain") {
+        compare(&sel, 16, 1, ROUNDS / 4)?;
+    }
+    if !sel.runs("curves") {
+        return Ok(());
+    }
 
     // The curves alone, at the normalised lengths and velocities of the steady root cycle.
     let states = steady_states(0, 2000)?;
@@ -139,9 +193,13 @@ fn main() -> BenchResult<()> {
     ] {
         let exact = curve.clone().with_evaluation(CurveEvaluation::Exact);
         let (mut be, mut bc) = (f64::INFINITY, f64::INFINITY);
-        for _ in 0..7 {
-            be = be.min(time_curve(&exact, xs, 200));
-            bc = bc.min(time_curve(curve, xs, 200));
+        for _ in 0..ROUNDS {
+            if sel.exact {
+                be = be.min(time_curve(&exact, xs, 2));
+            }
+            if sel.compiled {
+                bc = bc.min(time_curve(curve, xs, 2));
+            }
         }
         println!(
             "{name} eval: exact inversion {be:>6.1} ns   compiled {bc:>6.1} ns   ({} cells, {} bytes)",

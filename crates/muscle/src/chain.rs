@@ -938,7 +938,7 @@ impl Chain {
 
     /// Positions and velocities of nodes `0..=N` (node 0 fixed) and the prescribed end's
     /// `(X, X', X'')` if prescribed (the MTU end with a tendon, node N without).
-    #[inline]
+    #[inline(always)]
     fn nodes(&self, t: f64, y: &[f64], x: &mut [f64], v: &mut [f64]) -> Option<(f64, f64, f64)> {
         x[0] = 0.0;
         v[0] = 0.0;
@@ -970,12 +970,27 @@ impl Chain {
         v: &mut [f64],
         fs: &mut [SegmentForce],
     ) -> EndState {
+        self.forces_parts(t, y, x, v, fs, true)
+    }
+
+    /// [`Chain::forces`], with the segments' partial derivatives only if `slopes` (a
+    /// right-hand side without metabolics needs none, and skips the curves' slopes).
+    #[inline(always)]
+    fn forces_parts(
+        &self,
+        t: f64,
+        y: &[f64],
+        x: &mut [f64],
+        v: &mut [f64],
+        fs: &mut [SegmentForce],
+        slopes: bool,
+    ) -> EndState {
         let a = y[0];
         let prescribed = self.nodes(t, y, x, v);
         for j in 1..=self.n_seg {
-            fs[j - 1] = self
-                .seg
-                .eval(&self.curves, a, x[j] - x[j - 1], v[j] - v[j - 1]);
+            fs[j - 1] =
+                self.seg
+                    .eval_parts(&self.curves, a, x[j] - x[j - 1], v[j] - v[j - 1], slopes);
         }
         let n = self.n_seg;
         let mut hist = HistoryForce::default();
@@ -1034,6 +1049,29 @@ impl Chain {
         }
     }
 
+    /// The right-hand side of the massless root model on the load without history element
+    /// or metabolics (`y = (a, l, l')`): what [`StiffSystem::rhs`] computes for that case,
+    /// without the scratch arrays and loops of the general chain (a third of the cost of
+    /// one right-hand side). `tests/curves.rs` checks it against the general path.
+    #[inline]
+    fn rhs_root_load(&self, load: &Load, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>) {
+        let (a, l, v) = (y[0], y[1], y[2]);
+        let f = self.seg.force(&self.curves, a, l, v);
+        let m_n = self.node_mass[0];
+        let acc = (load.stiffness * (load.rest_length - l) - load.damping * v - f.force)
+            / (load.mass + m_n);
+        dy[0] = self.act.rate(self.u, a);
+        dy[1] = v;
+        dy[2] = acc;
+        if let Some(g) = g {
+            g[quad::FE_WORK] = 0.0;
+            g[quad::FD_WORK] = 0.0;
+            g[quad::W_CE] = -f.f_ce * v;
+            g[quad::W_END] = -(f.force + m_n * acc) * v;
+            g[quad::DISSIPATED] = f.f_damp * v;
+        }
+    }
+
     /// Runs `f` with scratch arrays for node positions, velocities (`N + 1`) and segment
     /// forces (`N`): on the stack in size tiers (zeroing a 65-entry array of segment forces
     /// at every right-hand side cost the 16-mass chain a fifth of its instructions), on the
@@ -1056,7 +1094,9 @@ impl Chain {
         }
         let n = self.n_seg;
         match n {
-            0..=4 => tier::<5, R>(n, f),
+            // The root model: one segment.
+            0..=1 => tier::<2, R>(n, f),
+            2..=4 => tier::<5, R>(n, f),
             5..=16 => tier::<17, R>(n, f),
             17..=32 => tier::<33, R>(n, f),
             33..=64 => tier::<65, R>(n, f),
@@ -1181,8 +1221,13 @@ impl StiffSystem for Chain {
     }
 
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>) {
+        if let EndCondition::Load(load) = &self.end {
+            if self.n_seg == 1 && !self.history && self.metab.is_none() {
+                return self.rhs_root_load(load, y, dy, g);
+            }
+        }
         self.with_scratch(|x, v, fs| {
-            let end = self.forces(t, y, x, v, fs);
+            let end = self.forces_parts(t, y, x, v, fs, self.metab.is_some());
             dy[0] = self.act.rate(self.u, y[0]);
             let n = self.n_seg;
             let nf = self.n_free();

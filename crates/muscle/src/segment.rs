@@ -49,15 +49,54 @@ pub struct SegmentForce {
 
 impl HillSegment {
     /// Force and derivatives at length `l`, lengthening velocity `v`, activation `a`.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, curves: &MuscleCurves, a: f64, l: f64, v: f64) -> SegmentForce {
-        let lh = l / self.l_opt;
-        let vscale = self.l_opt * self.edot0;
-        let vh = v / vscale;
+        self.eval_parts(curves, a, l, v, true)
+    }
+
+    /// Force and its parts at `(a, l, v)` without the partial derivatives (`df_dl`, `df_dv`,
+    /// `df_da` left 0): what a right-hand side needs. The curves' slopes are not evaluated.
+    #[inline(always)]
+    pub fn force(&self, curves: &MuscleCurves, a: f64, l: f64, v: f64) -> SegmentForce {
+        self.eval_parts(curves, a, l, v, false)
+    }
+
+    /// [`HillSegment::eval`] (`slopes`) or [`HillSegment::force`].
+    #[inline(always)]
+    pub fn eval_parts(
+        &self,
+        curves: &MuscleCurves,
+        a: f64,
+        l: f64,
+        v: f64,
+        slopes: bool,
+    ) -> SegmentForce {
+        // One division for each scale (the hot path multiplies).
+        let inv_l = 1.0 / self.l_opt;
+        let inv_vscale = 1.0 / (self.l_opt * self.edot0);
+        let lh = l * inv_l;
+        let vh = v * inv_vscale;
+        let f0 = self.f0;
+        if !slopes {
+            let fa = curves.active_force_length.value(lh);
+            let fv = curves.force_velocity.value(vh);
+            let fp = curves.passive_force_length.value(lh);
+            let f_ce = f0 * a * fa * fv;
+            let f_pe = f0 * fp;
+            let f_damp = f0 * self.damping * vh;
+            return SegmentForce {
+                force: f_ce + f_pe + f_damp,
+                f_ce,
+                f_pe,
+                f_damp,
+                fa,
+                fv,
+                ..SegmentForce::default()
+            };
+        }
         let fa = curves.active_force_length.eval(lh);
         let fv = curves.force_velocity.eval(vh);
         let fp = curves.passive_force_length.eval(lh);
-        let f0 = self.f0;
         let f_ce = f0 * a * fa.y * fv.y;
         let f_pe = f0 * fp.y;
         let f_damp = f0 * self.damping * vh;
@@ -68,8 +107,8 @@ impl HillSegment {
             f_damp,
             fa: fa.y,
             fv: fv.y,
-            df_dl: f0 * (a * fa.dydx * fv.y + fp.dydx) / self.l_opt,
-            df_dv: f0 * (a * fa.y * fv.dydx + self.damping) / vscale,
+            df_dl: f0 * (a * fa.dydx * fv.y + fp.dydx) * inv_l,
+            df_dv: f0 * (a * fa.y * fv.dydx + self.damping) * inv_vscale,
             df_da: f0 * fa.y * fv.y,
         }
     }

@@ -311,3 +311,50 @@ fn compiled_curves_match_exact_inversion() {
         }
     }
 }
+
+/// The root model's right-hand side has a short path (no scratch arrays, no slopes); with
+/// metabolics on, the same model takes the general chain path. Both give the same `dy` and
+/// mechanical quadratures, for the compiled and the exact curves, at states across and
+/// beyond the curves' domains (lengths 0.3..1.9 l0, velocities -1.3..1.3 v0).
+#[test]
+fn root_model_short_rhs_matches_general_path() {
+    use muscle::chain::{quad, Chain, EndCondition};
+    use muscle::curves::CurveEvaluation;
+    use muscle::integrate::StiffSystem;
+    use muscle::metabolics::MetabolicOptions;
+    use muscle::params::{MuscleParams, OscillatorParams};
+    for mode in [CurveEvaluation::Compiled, CurveEvaluation::Exact] {
+        let p = MuscleParams::preset("fibre_bundle_fast").unwrap();
+        assert_eq!(p.n_masses, 0);
+        let load = OscillatorParams::default().load(&p);
+        let curves = Some(MuscleCurves::default().with_evaluation(mode));
+        let mut short = Chain::new(p.clone(), EndCondition::Load(load), curves.clone()).unwrap();
+        let mut general = Chain::new(p, EndCondition::Load(load), curves).unwrap();
+        general.enable_metabolics(MetabolicOptions::default());
+        let l0 = short.derived().l0;
+        let v0 = l0 * short.params().max_strain_rate;
+        let mut checked = 0;
+        for u in [0.0, 0.3, 1.0] {
+            short.set_excitation(u).unwrap();
+            general.set_excitation(u).unwrap();
+            for i in 0..=40 {
+                for j in 0..=26 {
+                    let y = [
+                        0.05 + 0.9 * (i % 5) as f64 / 4.0,
+                        l0 * (0.3 + 1.6 * i as f64 / 40.0),
+                        v0 * (-1.3 + 2.6 * j as f64 / 26.0),
+                    ];
+                    let (mut ds, mut dg) = ([0.0; 3], [0.0; 3]);
+                    let mut gs = vec![0.0; short.n_quad()];
+                    let mut gg = vec![0.0; general.n_quad()];
+                    short.rhs(0.0, &y, &mut ds, Some(&mut gs));
+                    general.rhs(0.0, &y, &mut dg, Some(&mut gg));
+                    assert_eq!(ds, dg, "{mode:?} at {y:?}");
+                    assert_eq!(gs[..quad::N], gg[..quad::N], "{mode:?} at {y:?}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 3 * 41 * 27);
+    }
+}

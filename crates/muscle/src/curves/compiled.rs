@@ -71,7 +71,7 @@ struct Piece {
     /// First entry of this piece in [`CompiledCurve::buckets`].
     first_bucket: usize,
     /// `2^D - 1`.
-    last_bucket: usize,
+    last_bucket: i32,
 }
 
 /// The compiled form of a [`super::BezierCurve`] (see the module documentation).
@@ -180,6 +180,12 @@ impl Cell {
     }
 
     #[inline(always)]
+    fn value(&self, x: f64) -> f64 {
+        let u = (x - self.x_right) * self.inv_half;
+        self.y_right + u * horner(&self.y, u + 1.0)
+    }
+
+    #[inline(always)]
     fn eval(&self, x: f64) -> CurvePoint {
         let u = (x - self.x_right) * self.inv_half;
         let s = u + 1.0;
@@ -263,14 +269,33 @@ impl CompiledCurve {
                 x_hi: b,
                 bucket_scale: (1usize << depth) as f64 / (b - a),
                 first_bucket,
-                last_bucket: (1usize << depth) - 1,
+                last_bucket: (1i32 << depth) - 1,
             });
         }
         out
     }
 
+    /// The cell holding `x`, for `x` strictly inside the domain.
+    #[inline(always)]
+    fn cell(&self, x: f64) -> &Cell {
+        let last = self.pieces.len() - 1;
+        let mut piece = &self.pieces[last];
+        // A knot belongs to the piece it ends (where it is a cell's exact right node).
+        for p in &self.pieces[..last] {
+            if x <= p.x_hi {
+                piece = p;
+                break;
+            }
+        }
+        // `u` is in [0, 2^D] (2^D <= 4096) for x in the piece; `as i32` saturates and maps
+        // a NaN to 0 (which then propagates through the polynomial).
+        let u = (x - piece.x_lo) * piece.bucket_scale;
+        let b = (u as i32).clamp(0, piece.last_bucket) as usize;
+        &self.cells[self.buckets[piece.first_bucket + b] as usize]
+    }
+
     /// `y(x)` and `dy/dx` from the compiled polynomials.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> CurvePoint {
         if x <= self.lo.0 {
             return CurvePoint {
@@ -284,19 +309,19 @@ impl CompiledCurve {
                 dydx: self.hi.2,
             };
         }
-        let last = self.pieces.len() - 1;
-        let mut piece = &self.pieces[last];
-        // A knot belongs to the piece it ends (where it is a cell's exact right node).
-        for p in &self.pieces[..last] {
-            if x <= p.x_hi {
-                piece = p;
-                break;
-            }
+        self.cell(x).eval(x)
+    }
+
+    /// `y(x)` only (half the work of [`CompiledCurve::eval`]).
+    #[inline(always)]
+    pub fn value(&self, x: f64) -> f64 {
+        if x <= self.lo.0 {
+            return self.lo.1 + self.lo.2 * (x - self.lo.0);
         }
-        // `as usize` saturates (a NaN maps to 0 and propagates through the polynomial).
-        let b = (((x - piece.x_lo) * piece.bucket_scale) as usize).min(piece.last_bucket);
-        let cell = self.buckets[piece.first_bucket + b] as usize;
-        self.cells[cell].eval(x)
+        if x >= self.hi.0 {
+            return self.hi.1 + self.hi.2 * (x - self.hi.0);
+        }
+        self.cell(x).value(x)
     }
 
     /// Number of polynomial cells over all pieces.

@@ -402,7 +402,7 @@ impl BezierCurve {
     }
 
     /// `y(x)` and `dy/dx`, the way [`BezierCurve::evaluation`] says.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> CurvePoint {
         match self.mode {
             CurveEvaluation::Compiled => self.tables.compiled.eval(x),
@@ -430,15 +430,18 @@ impl BezierCurve {
     }
 
     /// `y(x)` and `dy/dx` from the compiled polynomials, whatever the mode.
-    #[inline]
+    #[inline(always)]
     pub fn eval_compiled(&self, x: f64) -> CurvePoint {
         self.tables.compiled.eval(x)
     }
 
-    /// `y(x)` only.
-    #[inline]
+    /// `y(x)` only (the compiled evaluation then skips the slope).
+    #[inline(always)]
     pub fn value(&self, x: f64) -> f64 {
-        self.eval(x).y
+        match self.mode {
+            CurveEvaluation::Compiled => self.tables.compiled.value(x),
+            CurveEvaluation::Exact => self.eval_exact(x).y,
+        }
     }
 
     /// `\int_{x_first}^{x} y dx` (negative below `x_first`), exact.
