@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""Side-by-side benchmark of one work-loop task (issue 7), run on demand, not in CI.
+"""Side-by-side benchmark of one work-loop task and one oscillator task, run on demand, not in CI.
 
-    .venv/bin/python benches/side_by_side.py [--reps N] [--strain S] [--json OUT]
+    python3 -m venv benches/.venv
+    benches/.venv/bin/pip install -r benches/requirements.txt
+    benches/.venv/bin/python benches/side_by_side.py [--reps N] [--strain S] [--json OUT]
 
-(`.venv` is the one `bash tests/run_all.sh` creates from tests/python/requirements.txt,
-which pins opensim==4.6 and fmpy.)
+(benches/requirements.txt is the test suite's tests/python/requirements.txt, which pins
+opensim==4.6 and fmpy, plus mujoco==4.0.0 for the oscillator task; the test command's
+`.venv` has no MuJoCo, and without it that part is skipped.)
 
 The task: a rigid-tendon Hill muscle with the rat plantaris parameters of Chapter 4
 (l0 = 0.0403 m, F0 = 4.89 N, v0 = 5 l0/s, tau_act = 0.033 s, beta = 0.6), length prescribed
@@ -29,6 +32,32 @@ tolerance 1e-6, the net work of each cycle computed along the way. Timed, best o
 The muscles are not the same model (OpenSim's curves and activation dynamics differ from
 ours; `RigidTendonMuscle` has no activation dynamics at all), so the work per cycle is
 printed only as a sanity check of the task, not as a validation.
+
+The oscillator task (the Chapter 3 control condition) anchors the figures to MuJoCo:
+
+(e) our library: `crates/muscle/examples/oscillator_bench.rs`, the massless root model of
+    the fast fibre bundle on the damped spring-mass oscillator of Table 2.3, square-wave
+    excitation at 1 Hz (duty 0.528821), run to steady state, then 10 steady cycles timed at
+    the default tolerances; it also prints the task's constants, which (f) uses;
+(f) MuJoCo 4.0 (PyPI `mujoco`): a slide joint with the oscillator's mass, stiffness
+    (spring rest length as `springref`) and damping, driven by MuJoCo's `muscle` actuator
+    with the same F0, l0 (`lengthrange` 0.5..1.5 l0 over `range` 0.5..1.5, so that MuJoCo's
+    normalised length is l / l0), v0 (`vmax` = edot0 in l0/s), time constants tau_act and
+    tau_act / beta, F_V plateau `fvmax` = 1.6 and the F_A support `lmin`, `lmax` = 0.4, 1.7,
+    and the same square-wave control (sampled at each step's start). Fixed steps with the
+    `implicitfast` and the `RK4` integrator, each run 10 cycles from l = the passive
+    equilibrium of (e) to settle, then 10 cycles timed through `mujoco.rollout` (the
+    stepping loop in C, single thread); the work per cycle is the trapezoidal integral of
+    actuator force x actuator velocity (two sensors). For each integrator the reported
+    figure is the real-time factor at the largest time step whose work per cycle is within
+    0.1 % of that at dt = 1e-5 s, as are those of all smaller steps tried (the error is not
+    monotone in the step: the switches of the sampled control move with it).
+
+MuJoCo's muscle is not ours either: its force-length, force-velocity and passive curves are
+piecewise quadratics (the passive force starts at l0, ours at 0.7 l0) and its activation
+time constants depend on the activation (Millard et al. 2013) where ours are Zajac's; the
+work per cycle differs accordingly and is printed beside ours only to show that both run
+the same kind of cycle. The anchor is the cost of a simulated second.
 """
 
 from __future__ import annotations
@@ -363,6 +392,196 @@ def run_opensim(strain: float, reps: int) -> dict:
     return out
 
 
+# ------------------------------------------------------------------------------------
+# (e) our library, (f) MuJoCo: the oscillator task
+# ------------------------------------------------------------------------------------
+
+MUJOCO_STEPS = [2e-2, 1e-2, 5e-3, 2.5e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 2e-4, 1e-4, 5e-5, 2e-5]
+MUJOCO_REFERENCE_STEP = 1e-5
+MUJOCO_WORK_TOLERANCE = 1e-3  # relative, against the reference step
+OSCILLATOR_CYCLES = 10
+
+
+def run_ours_oscillator(reps: int) -> dict:
+    """Our library on the oscillator task; also returns the task's constants."""
+    cargo = shutil.which("cargo")
+    if cargo is None:
+        return {"skipped": "cargo not found"}
+    subprocess.run(
+        [cargo, "build", "--release", "-q", "-p", "muscle", "--example", "oscillator_bench"],
+        cwd=ROOT, check=True,
+    )
+    out = subprocess.run(
+        [cargo, "run", "--release", "-q", "-p", "muscle", "--example", "oscillator_bench", "--",
+         str(reps)],
+        cwd=ROOT, check=True, capture_output=True, text=True,
+    ).stdout
+    lines = {ln.split()[0]: dict(item.split("=", 1) for item in ln.split()[1:])
+             for ln in out.splitlines() if ln.strip()}
+    task = {k: float(v) for k, v in lines["task=oscillator"].items()}
+    r = lines["result"]
+    return {"task": task, "wall_s": float(r["wall_s"]),
+            "realtime_factor": float(r["realtime_factor"]), "steps": int(r["steps"]),
+            "work_cycle_J": float(r["work_cycle_J"])}
+
+
+def mujoco_xml(task: dict, integrator: str, dt: float) -> str:
+    l0 = task["l0_m"]
+    return f"""<mujoco model="oscillator_muscle">
+  <option timestep="{dt!r}" integrator="{integrator}" gravity="0 0 0"/>
+  <worldbody>
+    <body name="load">
+      <joint name="length" type="slide" axis="1 0 0" stiffness="{task['stiffness_N_per_m']!r}"
+             springref="{task['rest_length_m']!r}" damping="{task['damping_N_s_per_m']!r}"/>
+      <inertial pos="0 0 0" mass="{task['load_mass_kg']!r}" diaginertia="1e-12 1e-12 1e-12"/>
+    </body>
+  </worldbody>
+  <actuator>
+    <muscle name="muscle" joint="length" force="{task['f0_N']!r}"
+            lengthrange="{0.5 * l0!r} {1.5 * l0!r}" range="0.5 1.5"
+            timeconst="{task['tau_act_s']!r} {task['tau_act_s'] / task['beta']!r}"
+            vmax="{task['edot0_per_s']!r}" lmin="0.4" lmax="1.7" fvmax="1.6"
+            ctrllimited="true" ctrlrange="0 1"/>
+  </actuator>
+  <sensor>
+    <actuatorfrc actuator="muscle"/>
+    <actuatorvel actuator="muscle"/>
+  </sensor>
+</mujoco>"""
+
+
+def square_wave(task: dict, t):
+    """The excitation at the times `t` (phase 0: on from the start of each period)."""
+    import numpy as np
+
+    x = np.mod(t * task["frequency_Hz"], 1.0)
+    return np.where(x < task["duty"], task["amplitude"], 0.0)
+
+
+def run_mujoco_case(mujoco, task: dict, integrator: str, dt: float, reps: int) -> dict:
+    """Settle for 10 cycles, then time 10 cycles (best of `reps`); work per cycle from the
+    actuator power (trapezoidal rule over the steps)."""
+    import numpy as np
+    import mujoco.rollout as rollout
+
+    model = mujoco.MjModel.from_xml_string(mujoco_xml(task, integrator, dt))
+    data = mujoco.MjData(model)
+    data.qpos[0] = task["start_length_m"]
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.zeros(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, state, spec)
+    period = 1.0 / task["frequency_Hz"]
+    per_cycle = int(round(period / dt))
+    n = OSCILLATOR_CYCLES * per_cycle
+    t = np.arange(n) * dt
+    control = square_wave(task, t + 1e-9 * dt)[None, :, None]
+    # Settle (same control: the settled run starts at a whole number of periods).
+    states, _ = rollout.rollout(model, data, state[None], control)
+    settled = states[0, -1].copy()
+    settled[0] = 0.0  # time: the control repeats every period
+    best = math.inf
+    for _ in range(max(reps, 1)):
+        t0 = time.perf_counter()
+        states, sensors = rollout.rollout(model, data, settled[None], control)
+        best = min(best, time.perf_counter() - t0)
+    power = sensors[0, :, 0] * sensors[0, :, 1]  # actuator force x actuator velocity (W)
+    # Power at each step's start; close the last step with the power after it.
+    data.qpos[0], data.qvel[0] = states[0, -1, 1], states[0, -1, 2]
+    data.act[0] = states[0, -1, 3]
+    data.ctrl[0] = control[0, 0, 0]
+    mujoco.mj_forward(model, data)
+    p_end = data.sensordata[0] * data.sensordata[1]
+    p = np.append(power, p_end)
+    cycle_work = [float(np.trapezoid(p[k * per_cycle:(k + 1) * per_cycle + 1], dx=dt))
+                  for k in range(OSCILLATOR_CYCLES)]
+    ok = bool(np.all(np.isfinite(states)))
+    return {"dt_s": dt, "wall_s": best, "steps": n, "finite": ok,
+            "realtime_factor": OSCILLATOR_CYCLES * period / best,
+            "work_cycle_J": float(np.mean(cycle_work)) if ok else math.nan,
+            "work_drift": (abs(cycle_work[-1] - cycle_work[0]) / abs(cycle_work[-1])
+                           if ok and cycle_work[-1] else math.nan)}
+
+
+def run_mujoco(task: dict | None, reps: int) -> dict:
+    if task is None:
+        return {"skipped": "needs the task constants from (e) (cargo)"}
+    try:
+        import mujoco
+    except ImportError as e:
+        return {"skipped": f"mujoco not importable: {e} (see benches/requirements.txt)"}
+    out = {"version": mujoco.__version__}
+    for integrator in ("implicitfast", "RK4"):
+        ref = run_mujoco_case(mujoco, task, integrator, MUJOCO_REFERENCE_STEP, 1)
+        cases = []
+        chosen = None
+        # From the smallest step up; the chosen step is the largest one below which every
+        # step meets the tolerance too (errors that cancel by chance at one large step do
+        # not count).
+        for dt in sorted(MUJOCO_STEPS):
+            c = run_mujoco_case(mujoco, task, integrator, dt, 1)
+            c["work_error"] = abs(c["work_cycle_J"] / ref["work_cycle_J"] - 1.0)
+            cases.append(c)
+            if not (c["finite"] and c["work_error"] <= MUJOCO_WORK_TOLERANCE):
+                break
+            chosen = dt
+        if chosen is None:
+            out[integrator] = {"reference": ref, "cases": cases, "skipped":
+                               "no step within 0.1 % of the reference work"}
+            continue
+        best = run_mujoco_case(mujoco, task, integrator, chosen, reps)
+        best["work_error"] = abs(best["work_cycle_J"] / ref["work_cycle_J"] - 1.0)
+        out[integrator] = {"reference": ref, "cases": cases, "chosen": best}
+    return out
+
+
+def print_oscillator(res: dict) -> None:
+    """The oscillator task's table, with the work-loop task's real-time factors beside it."""
+    ours = res["ours_oscillator"]
+    mj = res["mujoco"]
+    print()
+    print(f"task: Chapter 3 control condition (root model on the Table 2.3 oscillator, 1 Hz), "
+          f"{OSCILLATOR_CYCLES} steady cycles")
+    if "skipped" in ours:
+        print(f"(e) our library: skipped: {ours['skipped']}")
+        return
+    print("| run | time step | wall time (10 s simulated) | real-time factor | "
+          "ours x faster | work per cycle (J) |")
+    print("|---|---|---|---|---|---|")
+    rtf = ours["realtime_factor"]
+    print(f"| (e) our library (Rust, root model, adaptive) | {ours['steps']} steps | "
+          f"{ours['wall_s'] * 1e3:.3f} ms | {rtf:.0f}x | 1.0 | {ours['work_cycle_J']:.4e} |")
+    if "skipped" in mj:
+        print(f"| (f) MuJoCo | skipped: {mj['skipped']} | | | | |")
+    else:
+        for integrator in ("implicitfast", "RK4"):
+            r = mj[integrator]
+            name = f"(f) MuJoCo {mj['version']} muscle, {integrator}"
+            if "skipped" in r:
+                print(f"| {name} | skipped: {r['skipped']} | | | | |")
+                continue
+            c = r["chosen"]
+            print(f"| {name} | {c['dt_s']:g} s | {c['wall_s'] * 1e3:.3f} ms | "
+                  f"{c['realtime_factor']:.0f}x | {rtf / c['realtime_factor']:.1f} | "
+                  f"{c['work_cycle_J']:.4e} (dt = 1e-5: {r['reference']['work_cycle_J']:.4e}) |")
+        for integrator in ("implicitfast", "RK4"):
+            r = mj[integrator]
+            print(f"  MuJoCo {integrator}, work error vs dt = 1e-5 by step: " + ", ".join(
+                f"{c['dt_s']:g} s {c['work_error']:.1e}" for c in r["cases"]))
+    # The work-loop task in the same units.
+    lib = res["ours_library"]
+    os_res = res["opensim"]
+    t_sim = CYCLES / FREQ
+    if "skipped" not in lib:
+        line = f"work-loop task, real-time factors: our library {t_sim / lib['wall_s']:.0f}x"
+        if "skipped" not in os_res:
+            fastest = min(os_res[k]["wall_s"] for k in ("RigidTendonMuscle",
+                                                        "Millard2012EquilibriumMuscle"))
+            line += f", OpenSim's fastest muscle {t_sim / fastest:.0f}x"
+        print(line)
+    print("The muscles differ (MuJoCo: piecewise-quadratic curves, activation-dependent time "
+          "constants; OpenSim: its own curves); the work per cycle is a sanity check only.")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--reps", type=int, default=5, help="repetitions, best time counts")
@@ -376,6 +595,8 @@ def main() -> int:
     res["ours_fmu_rust_master"] = run_fmu_rust_master(args.strain, args.reps)
     res["ours_fmu_fmpy"] = run_fmu_fmpy(args.strain, args.reps)
     res["opensim"] = run_opensim(args.strain, args.reps)
+    res["ours_oscillator"] = run_ours_oscillator(max(args.reps, 20))
+    res["mujoco"] = run_mujoco(res["ours_oscillator"].get("task"), args.reps)
 
     print(f"machine: {res['machine']}")
     print(f"task: {CYCLES} work-loop cycles at {FREQ} Hz, strain +-{args.strain}, "
@@ -417,6 +638,7 @@ def main() -> int:
             per = os_res[kind]["integrators"]
             print(f"  {kind}: " + ", ".join(
                 f"{n} {v['wall_s'] * 1e3:.1f}/{v['steps']}" for n, v in per.items()))
+    print_oscillator(res)
     if args.json:
         args.json.write_text(json.dumps(res, indent=2))
     return 0
