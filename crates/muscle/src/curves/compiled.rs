@@ -29,7 +29,7 @@
 //! applies unchanged.
 //!
 //! **Evaluation.** A piece is found by a linear scan over the knots (the thesis curves have
-//! one or two pieces); within a piece a table of `2^D` buckets (`D` = the piece's finest
+//! one or two pieces); within a piece a table of `2^D + 1` buckets (`D` = the piece's finest
 //! level) maps `floor((x - x_a) 2^D / w)` to its cell in O(1); then two Horner sums of
 //! `COEFFS` terms. No loop depends on the data.
 
@@ -70,8 +70,8 @@ struct Piece {
     bucket_scale: f64,
     /// First entry of this piece in [`CompiledCurve::buckets`].
     first_bucket: usize,
-    /// `2^D - 1`.
-    last_bucket: i32,
+    /// `2^D`, the index of the piece's extra bucket.
+    top_bucket: usize,
 }
 
 /// The compiled form of a [`super::BezierCurve`] (see the module documentation).
@@ -256,7 +256,8 @@ impl CompiledCurve {
             let depth = built.iter().map(|c| c.depth).max().unwrap_or(0);
             let first_bucket = out.buckets.len();
             let first_cell = out.cells.len();
-            out.buckets.resize(first_bucket + (1usize << depth), 0);
+            // 2^D buckets and one more for x = x_hi exactly (the last cell again).
+            out.buckets.resize(first_bucket + (1usize << depth) + 1, 0);
             for (i, c) in built.iter().enumerate() {
                 let span = 1usize << (depth - c.depth);
                 let index = (first_cell + i) as u16;
@@ -264,12 +265,13 @@ impl CompiledCurve {
                 out.buckets[start..start + span].fill(index);
                 out.cells.push(c.cell);
             }
+            out.buckets[first_bucket + (1usize << depth)] = (out.cells.len() - 1) as u16;
             out.pieces.push(Piece {
                 x_lo: a,
                 x_hi: b,
                 bucket_scale: (1usize << depth) as f64 / (b - a),
+                top_bucket: 1usize << depth,
                 first_bucket,
-                last_bucket: (1i32 << depth) - 1,
             });
         }
         out
@@ -287,10 +289,11 @@ impl CompiledCurve {
                 break;
             }
         }
-        // `u` is in [0, 2^D] (2^D <= 4096) for x in the piece; `as i32` saturates and maps
-        // a NaN to 0 (which then propagates through the polynomial).
+        // x_lo < x <= x_hi here, so `u` is in (0, 2^D] (rounding is monotone and
+        // 2^D (1 + eps) still floors to 2^D, the extra bucket; the `min` only makes that
+        // evident); `as u32` maps a NaN to 0, which then propagates through the polynomial.
         let u = (x - piece.x_lo) * piece.bucket_scale;
-        let b = (u as i32).clamp(0, piece.last_bucket) as usize;
+        let b = (u as u32 as usize).min(piece.top_bucket);
         &self.cells[self.buckets[piece.first_bucket + b] as usize]
     }
 
