@@ -358,3 +358,48 @@ fn root_model_short_rhs_matches_general_path() {
         assert_eq!(checked, 3 * 41 * 27);
     }
 }
+
+/// A curve with a nearly vertical tangent (`x'(t)` almost 0 inside the segment) cannot be
+/// compiled to 1e-13 within the table depth: it is evaluated by inversion, and says so. The
+/// thesis curves all compile.
+#[test]
+fn curves_that_do_not_compile_accurately_are_inverted() {
+    use muscle::curves::compiled::ACCURACY;
+    use muscle::curves::CurveEvaluation;
+    let steep = BezierCurve::new(CurveSpec {
+        name: "steep".into(),
+        points: vec![[0.0, 0.0], [0.5, 0.2], [-0.3, 0.9], [1.0, 1.0]],
+        below: Extrapolation::Constant,
+        above: Extrapolation::Constant,
+    })
+    .unwrap();
+    let (ey, es) = steep.compiled().build_error();
+    assert!(ey.max(es) > ACCURACY, "{ey:e} {es:e}");
+    assert!(!steep.compiled().is_accurate());
+    assert_eq!(steep.evaluation(), CurveEvaluation::Exact);
+    let forced = steep.clone().with_evaluation(CurveEvaluation::Compiled);
+    assert_eq!(forced.evaluation(), CurveEvaluation::Exact);
+    for k in 0..=1000 {
+        let x = k as f64 / 1000.0;
+        assert_eq!(steep.eval(x), steep.eval_exact(x));
+    }
+    // The same polygon, less steep, compiles.
+    let mild = BezierCurve::new(CurveSpec {
+        name: "mild".into(),
+        points: vec![[0.0, 0.0], [0.5, 0.2], [-0.2, 0.9], [1.0, 1.0]],
+        below: Extrapolation::Constant,
+        above: Extrapolation::Constant,
+    })
+    .unwrap();
+    assert_eq!(mild.evaluation(), CurveEvaluation::Compiled);
+    let set = MuscleCurves::default().with_evaluation(CurveEvaluation::Compiled);
+    for c in [
+        &set.force_velocity,
+        &set.active_force_length,
+        &set.passive_force_length,
+        &set.tendon,
+    ] {
+        assert!(c.compiled().is_accurate(), "{}", c.spec().name);
+        assert_eq!(c.evaluation(), CurveEvaluation::Compiled);
+    }
+}

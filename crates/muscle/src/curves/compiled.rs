@@ -41,9 +41,14 @@ pub const COEFFS: usize = 10;
 /// Deepest dyadic level of a cell (`2^MAX_DEPTH` buckets per piece at most).
 pub const MAX_DEPTH: u32 = 12;
 
+/// The accuracy the compiled tables promise, in the scaled norm of [`CompiledCurve::errors`].
+/// A curve whose tables miss it at a check point ([`CompiledCurve::build_error`]; possible
+/// only for a curve with a nearly vertical tangent, whose cells would have to be deeper than
+/// [`MAX_DEPTH`]) is evaluated by inversion instead (see [`CompiledCurve::is_accurate`]).
+pub const ACCURACY: f64 = 1e-13;
+
 /// Error bound each cell is refined to, in the scaled norm of [`CompiledCurve::errors`].
-/// A tenth of the accuracy the crate promises (`1e-13`), for the points between the checked
-/// ones.
+/// A tenth of [`ACCURACY`], for the points between the checked ones.
 pub const BUILD_TOLERANCE: f64 = 1e-14;
 
 /// One cell on `[x_right - 2 r, x_right]`: with `u = (x - x_right) / r` in `[-2, 0]` and
@@ -347,6 +352,11 @@ impl CompiledCurve {
     /// Largest scaled errors (value, slope) at the check points during the build.
     pub fn build_error(&self) -> (f64, f64) {
         self.build_error
+    }
+
+    /// Whether the tables meet [`ACCURACY`] at every check point.
+    pub fn is_accurate(&self) -> bool {
+        self.build_error.0 <= ACCURACY && self.build_error.1 <= ACCURACY
     }
 }
 

@@ -230,7 +230,8 @@ const GUESS_TABLE: usize = 257;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum CurveEvaluation {
     /// The compiled piecewise polynomials of [`compiled`] (no inversion; agrees with
-    /// [`CurveEvaluation::Exact`] to about `1e-13` relative). The default.
+    /// [`CurveEvaluation::Exact`] to [`compiled::ACCURACY`] in a scaled relative norm). The
+    /// default, for every curve whose tables meet that accuracy.
     #[default]
     Compiled,
     /// Solve `x(t) = x` on the Bezier segment (Newton from a table), then `y(t)`.
@@ -340,6 +341,11 @@ impl BezierCurve {
         let compiled = CompiledCurve::build(&sources, lo, hi);
         drop(sources);
         drop(exact);
+        let mode = if compiled.is_accurate() {
+            CurveEvaluation::Compiled
+        } else {
+            CurveEvaluation::Exact
+        };
         Ok(BezierCurve {
             tables: Arc::new(Tables {
                 lo,
@@ -349,13 +355,20 @@ impl BezierCurve {
                 spec,
                 compiled,
             }),
-            mode: CurveEvaluation::default(),
+            mode,
         })
     }
 
-    /// The same curve evaluated the given way.
+    /// The same curve evaluated the given way. [`CurveEvaluation::Compiled`] falls back to
+    /// the inversion for a curve whose compiled tables miss [`compiled::ACCURACY`]
+    /// ([`CompiledCurve::is_accurate`]).
     pub fn with_evaluation(mut self, mode: CurveEvaluation) -> Self {
-        self.mode = mode;
+        self.mode = match mode {
+            CurveEvaluation::Compiled if !self.tables.compiled.is_accurate() => {
+                CurveEvaluation::Exact
+            }
+            m => m,
+        };
         self
     }
 
