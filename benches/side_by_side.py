@@ -46,9 +46,10 @@ The oscillator task (the Chapter 3 control condition) anchors the figures to MuJ
     tau_act / beta, F_V plateau `fvmax` = 1.6 and the F_A support `lmin`, `lmax` = 0.4, 1.7,
     and the same square-wave control (sampled at each step's start). Fixed steps with the
     `implicitfast` and the `RK4` integrator, each run 10 cycles from l = the passive
-    equilibrium of (e) to settle, then 10 cycles timed through `mujoco.rollout` (the
-    stepping loop in C, single thread); the work per cycle is the trapezoidal integral of
-    actuator force x actuator velocity (two sensors). For each integrator the reported
+    equilibrium of (e) to settle, then 10 cycles for the work per cycle (the trapezoidal
+    integral of actuator force x actuator velocity, two sensors), all through
+    `mujoco.rollout` (the stepping loop in C, single thread); the time is the best of 20
+    single-cycle rollouts from the settled state (x 10 in the table). For each integrator the reported
     figure is the real-time factor at the largest time step whose work per cycle is within
     0.1 % of that at dt = 1e-5 s, as are those of all smaller steps tried (the error is not
     monotone in the step: the switches of the sampled control move with it).
@@ -459,8 +460,9 @@ def square_wave(task: dict, t):
 
 
 def run_mujoco_case(mujoco, task: dict, integrator: str, dt: float, reps: int) -> dict:
-    """Settle for 10 cycles, then time 10 cycles (best of `reps`); work per cycle from the
-    actuator power (trapezoidal rule over the steps)."""
+    """Settle for 10 cycles, run 10 more for the work per cycle (from the actuator power,
+    trapezoidal rule over the steps), then time single cycles from the settled state, best
+    of `reps` (short runs, like (e)'s, so that a shared machine penalises both alike)."""
     import numpy as np
     import mujoco.rollout as rollout
 
@@ -479,10 +481,12 @@ def run_mujoco_case(mujoco, task: dict, integrator: str, dt: float, reps: int) -
     states, _ = rollout.rollout(model, data, state[None], control)
     settled = states[0, -1].copy()
     settled[0] = 0.0  # time: the control repeats every period
+    states, sensors = rollout.rollout(model, data, settled[None], control)
+    one_cycle = np.ascontiguousarray(control[:, :per_cycle])
     best = math.inf
     for _ in range(max(reps, 1)):
         t0 = time.perf_counter()
-        states, sensors = rollout.rollout(model, data, settled[None], control)
+        rollout.rollout(model, data, settled[None], one_cycle)
         best = min(best, time.perf_counter() - t0)
     power = sensors[0, :, 0] * sensors[0, :, 1]  # actuator force x actuator velocity (W)
     # Power at each step's start; close the last step with the power after it.
@@ -495,8 +499,8 @@ def run_mujoco_case(mujoco, task: dict, integrator: str, dt: float, reps: int) -
     cycle_work = [float(np.trapezoid(p[k * per_cycle:(k + 1) * per_cycle + 1], dx=dt))
                   for k in range(OSCILLATOR_CYCLES)]
     ok = bool(np.all(np.isfinite(states)))
-    return {"dt_s": dt, "wall_s": best, "steps": n, "finite": ok,
-            "realtime_factor": OSCILLATOR_CYCLES * period / best,
+    return {"dt_s": dt, "wall_s": OSCILLATOR_CYCLES * best, "steps": n, "finite": ok,
+            "realtime_factor": period / best,
             "work_cycle_J": float(np.mean(cycle_work)) if ok else math.nan,
             "work_drift": (abs(cycle_work[-1] - cycle_work[0]) / abs(cycle_work[-1])
                            if ok and cycle_work[-1] else math.nan)}
@@ -528,7 +532,7 @@ def run_mujoco(task: dict | None, reps: int) -> dict:
             out[integrator] = {"reference": ref, "cases": cases, "skipped":
                                "no step within 0.1 % of the reference work"}
             continue
-        best = run_mujoco_case(mujoco, task, integrator, chosen, reps)
+        best = run_mujoco_case(mujoco, task, integrator, chosen, max(reps, 20))
         best["work_error"] = abs(best["work_cycle_J"] / ref["work_cycle_J"] - 1.0)
         out[integrator] = {"reference": ref, "cases": cases, "chosen": best}
     return out
@@ -544,7 +548,7 @@ def print_oscillator(res: dict) -> None:
     if "skipped" in ours:
         print(f"(e) our library: skipped: {ours['skipped']}")
         return
-    print("| run | time step | wall time (10 s simulated) | real-time factor | "
+    print("| run | time step | wall time (10 s simulated; MuJoCo: 10 x best cycle) | real-time factor | "
           "ours x faster | work per cycle (J) |")
     print("|---|---|---|---|---|---|")
     rtf = ours["realtime_factor"]
