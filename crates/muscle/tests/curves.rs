@@ -311,3 +311,95 @@ fn compiled_curves_match_exact_inversion() {
         }
     }
 }
+
+/// The root model's right-hand side has a short path (no scratch arrays, no slopes); with
+/// metabolics on, the same model takes the general chain path. Both give the same `dy` and
+/// mechanical quadratures, for the compiled and the exact curves, at states across and
+/// beyond the curves' domains (lengths 0.3..1.9 l0, velocities -1.3..1.3 v0).
+#[test]
+fn root_model_short_rhs_matches_general_path() {
+    use muscle::chain::{quad, Chain, EndCondition};
+    use muscle::curves::CurveEvaluation;
+    use muscle::integrate::StiffSystem;
+    use muscle::metabolics::MetabolicOptions;
+    use muscle::params::{MuscleParams, OscillatorParams};
+    for mode in [CurveEvaluation::Compiled, CurveEvaluation::Exact] {
+        let p = MuscleParams::preset("fibre_bundle_fast").unwrap();
+        assert_eq!(p.n_masses, 0);
+        let load = OscillatorParams::default().load(&p);
+        let curves = Some(MuscleCurves::default().with_evaluation(mode));
+        let mut short = Chain::new(p.clone(), EndCondition::Load(load), curves.clone()).unwrap();
+        let mut general = Chain::new(p, EndCondition::Load(load), curves).unwrap();
+        general.enable_metabolics(MetabolicOptions::default());
+        let l0 = short.derived().l0;
+        let v0 = l0 * short.params().max_strain_rate;
+        let mut checked = 0;
+        for u in [0.0, 0.3, 1.0] {
+            short.set_excitation(u).unwrap();
+            general.set_excitation(u).unwrap();
+            for i in 0..=40 {
+                for j in 0..=26 {
+                    let y = [
+                        0.05 + 0.9 * (i % 5) as f64 / 4.0,
+                        l0 * (0.3 + 1.6 * i as f64 / 40.0),
+                        v0 * (-1.3 + 2.6 * j as f64 / 26.0),
+                    ];
+                    let (mut ds, mut dg) = ([0.0; 3], [0.0; 3]);
+                    let mut gs = vec![0.0; short.n_quad()];
+                    let mut gg = vec![0.0; general.n_quad()];
+                    short.rhs(0.0, &y, &mut ds, Some(&mut gs));
+                    general.rhs(0.0, &y, &mut dg, Some(&mut gg));
+                    assert_eq!(ds, dg, "{mode:?} at {y:?}");
+                    assert_eq!(gs[..quad::N], gg[..quad::N], "{mode:?} at {y:?}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 3 * 41 * 27);
+    }
+}
+
+/// A curve with a nearly vertical tangent (`x'(t)` almost 0 inside the segment) cannot be
+/// compiled to 1e-13 within the table depth: it is evaluated by inversion, and says so. The
+/// thesis curves all compile.
+#[test]
+fn curves_that_do_not_compile_accurately_are_inverted() {
+    use muscle::curves::compiled::ACCURACY;
+    use muscle::curves::CurveEvaluation;
+    let steep = BezierCurve::new(CurveSpec {
+        name: "steep".into(),
+        points: vec![[0.0, 0.0], [0.5, 0.2], [-0.3, 0.9], [1.0, 1.0]],
+        below: Extrapolation::Constant,
+        above: Extrapolation::Constant,
+    })
+    .unwrap();
+    let (ey, es) = steep.compiled().build_error();
+    assert!(ey.max(es) > ACCURACY, "{ey:e} {es:e}");
+    assert!(!steep.compiled().is_accurate());
+    assert_eq!(steep.evaluation(), CurveEvaluation::Exact);
+    let forced = steep.clone().with_evaluation(CurveEvaluation::Compiled);
+    assert_eq!(forced.evaluation(), CurveEvaluation::Exact);
+    for k in 0..=1000 {
+        let x = k as f64 / 1000.0;
+        assert_eq!(steep.eval(x), steep.eval_exact(x));
+    }
+    // The same polygon, less steep, compiles.
+    let mild = BezierCurve::new(CurveSpec {
+        name: "mild".into(),
+        points: vec![[0.0, 0.0], [0.5, 0.2], [-0.2, 0.9], [1.0, 1.0]],
+        below: Extrapolation::Constant,
+        above: Extrapolation::Constant,
+    })
+    .unwrap();
+    assert_eq!(mild.evaluation(), CurveEvaluation::Compiled);
+    let set = MuscleCurves::default().with_evaluation(CurveEvaluation::Compiled);
+    for c in [
+        &set.force_velocity,
+        &set.active_force_length,
+        &set.passive_force_length,
+        &set.tendon,
+    ] {
+        assert!(c.compiled().is_accurate(), "{}", c.spec().name);
+        assert_eq!(c.evaluation(), CurveEvaluation::Compiled);
+    }
+}

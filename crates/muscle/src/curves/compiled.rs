@@ -29,7 +29,7 @@
 //! applies unchanged.
 //!
 //! **Evaluation.** A piece is found by a linear scan over the knots (the thesis curves have
-//! one or two pieces); within a piece a table of `2^D` buckets (`D` = the piece's finest
+//! one or two pieces); within a piece a table of `2^D + 1` buckets (`D` = the piece's finest
 //! level) maps `floor((x - x_a) 2^D / w)` to its cell in O(1); then two Horner sums of
 //! `COEFFS` terms. No loop depends on the data.
 
@@ -41,9 +41,14 @@ pub const COEFFS: usize = 10;
 /// Deepest dyadic level of a cell (`2^MAX_DEPTH` buckets per piece at most).
 pub const MAX_DEPTH: u32 = 12;
 
+/// The accuracy the compiled tables promise, in the scaled norm of [`CompiledCurve::errors`].
+/// A curve whose tables miss it at a check point ([`CompiledCurve::build_error`]; possible
+/// only for a curve with a nearly vertical tangent, whose cells would have to be deeper than
+/// [`MAX_DEPTH`]) is evaluated by inversion instead (see [`CompiledCurve::is_accurate`]).
+pub const ACCURACY: f64 = 1e-13;
+
 /// Error bound each cell is refined to, in the scaled norm of [`CompiledCurve::errors`].
-/// A tenth of the accuracy the crate promises (`1e-13`), for the points between the checked
-/// ones.
+/// A tenth of [`ACCURACY`], for the points between the checked ones.
 pub const BUILD_TOLERANCE: f64 = 1e-14;
 
 /// One cell on `[x_right - 2 r, x_right]`: with `u = (x - x_right) / r` in `[-2, 0]` and
@@ -70,8 +75,8 @@ struct Piece {
     bucket_scale: f64,
     /// First entry of this piece in [`CompiledCurve::buckets`].
     first_bucket: usize,
-    /// `2^D - 1`.
-    last_bucket: usize,
+    /// `2^D`, the index of the piece's extra bucket.
+    top_bucket: usize,
 }
 
 /// The compiled form of a [`super::BezierCurve`] (see the module documentation).
@@ -180,6 +185,12 @@ impl Cell {
     }
 
     #[inline(always)]
+    fn value(&self, x: f64) -> f64 {
+        let u = (x - self.x_right) * self.inv_half;
+        self.y_right + u * horner(&self.y, u + 1.0)
+    }
+
+    #[inline(always)]
     fn eval(&self, x: f64) -> CurvePoint {
         let u = (x - self.x_right) * self.inv_half;
         let s = u + 1.0;
@@ -250,7 +261,8 @@ impl CompiledCurve {
             let depth = built.iter().map(|c| c.depth).max().unwrap_or(0);
             let first_bucket = out.buckets.len();
             let first_cell = out.cells.len();
-            out.buckets.resize(first_bucket + (1usize << depth), 0);
+            // 2^D buckets and one more for x = x_hi exactly (the last cell again).
+            out.buckets.resize(first_bucket + (1usize << depth) + 1, 0);
             for (i, c) in built.iter().enumerate() {
                 let span = 1usize << (depth - c.depth);
                 let index = (first_cell + i) as u16;
@@ -258,19 +270,40 @@ impl CompiledCurve {
                 out.buckets[start..start + span].fill(index);
                 out.cells.push(c.cell);
             }
+            out.buckets[first_bucket + (1usize << depth)] = (out.cells.len() - 1) as u16;
             out.pieces.push(Piece {
                 x_lo: a,
                 x_hi: b,
                 bucket_scale: (1usize << depth) as f64 / (b - a),
+                top_bucket: 1usize << depth,
                 first_bucket,
-                last_bucket: (1usize << depth) - 1,
             });
         }
         out
     }
 
+    /// The cell holding `x`, for `x` strictly inside the domain.
+    #[inline(always)]
+    fn cell(&self, x: f64) -> &Cell {
+        let last = self.pieces.len() - 1;
+        let mut piece = &self.pieces[last];
+        // A knot belongs to the piece it ends (where it is a cell's exact right node).
+        for p in &self.pieces[..last] {
+            if x <= p.x_hi {
+                piece = p;
+                break;
+            }
+        }
+        // x_lo < x <= x_hi here, so `u` is in (0, 2^D] (rounding is monotone and
+        // 2^D (1 + eps) still floors to 2^D, the extra bucket; the `min` only makes that
+        // evident); `as u32` maps a NaN to 0, which then propagates through the polynomial.
+        let u = (x - piece.x_lo) * piece.bucket_scale;
+        let b = (u as u32 as usize).min(piece.top_bucket);
+        &self.cells[self.buckets[piece.first_bucket + b] as usize]
+    }
+
     /// `y(x)` and `dy/dx` from the compiled polynomials.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> CurvePoint {
         if x <= self.lo.0 {
             return CurvePoint {
@@ -284,19 +317,19 @@ impl CompiledCurve {
                 dydx: self.hi.2,
             };
         }
-        let last = self.pieces.len() - 1;
-        let mut piece = &self.pieces[last];
-        // A knot belongs to the piece it ends (where it is a cell's exact right node).
-        for p in &self.pieces[..last] {
-            if x <= p.x_hi {
-                piece = p;
-                break;
-            }
+        self.cell(x).eval(x)
+    }
+
+    /// `y(x)` only (half the work of [`CompiledCurve::eval`]).
+    #[inline(always)]
+    pub fn value(&self, x: f64) -> f64 {
+        if x <= self.lo.0 {
+            return self.lo.1 + self.lo.2 * (x - self.lo.0);
         }
-        // `as usize` saturates (a NaN maps to 0 and propagates through the polynomial).
-        let b = (((x - piece.x_lo) * piece.bucket_scale) as usize).min(piece.last_bucket);
-        let cell = self.buckets[piece.first_bucket + b] as usize;
-        self.cells[cell].eval(x)
+        if x >= self.hi.0 {
+            return self.hi.1 + self.hi.2 * (x - self.hi.0);
+        }
+        self.cell(x).value(x)
     }
 
     /// Number of polynomial cells over all pieces.
@@ -319,6 +352,11 @@ impl CompiledCurve {
     /// Largest scaled errors (value, slope) at the check points during the build.
     pub fn build_error(&self) -> (f64, f64) {
         self.build_error
+    }
+
+    /// Whether the tables meet [`ACCURACY`] at every check point.
+    pub fn is_accurate(&self) -> bool {
+        self.build_error.0 <= ACCURACY && self.build_error.1 <= ACCURACY
     }
 }
 
