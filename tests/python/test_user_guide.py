@@ -311,6 +311,30 @@ ERRORS = {
 }
 
 
+_KEEP_ALIVE = []
+
+
+@pytest.fixture(autouse=True)
+def fmpy_default_logger():
+    """fmpy 0.3.32's native logger proxy (fmpy.logging.addLoggerProxy) forwards every FMU
+    message to one process-global Python logger: the last one registered. A
+    `simulate_fmu(..., logger=f)` anywhere earlier in the process (test_fmu_validate.py has
+    one) leaves it pointing at that call's callback, which is freed when the call ends, so
+    the next message through fmpy's default logger is a segmentation fault. Register a
+    printing logger that lives as long as the process (docs/using-the-fmus.md, common
+    errors)."""
+    from ctypes import byref
+
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+    from fmpy.logging import addLoggerProxy
+
+    if not _KEEP_ALIVE:
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(printLogMessage)
+        _KEEP_ALIVE.append(callbacks)
+    addLoggerProxy(byref(_KEEP_ALIVE[0]))
+
+
 @pytest.mark.parametrize("case", sorted(ERRORS))
 def test_the_guide_quotes_the_fmus_error_messages(case, capfd):
     from fmpy import simulate_fmu
