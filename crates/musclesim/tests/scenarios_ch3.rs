@@ -72,8 +72,7 @@ fn library(preset: &str, n_masses: usize, scale: f64, history: bool) -> CycleSum
         samples: 2000,
         ..CycleOptions::default()
     };
-    let run = run_cycles(&mut sim, &SquareWave::chapter3_control(), &opts)
-    .expect("library cycles");
+    let run = run_cycles(&mut sim, &SquareWave::chapter3_control(), &opts).expect("library cycles");
     run.last
 }
 
