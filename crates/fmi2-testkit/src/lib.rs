@@ -18,6 +18,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use libloading::Library;
 
+pub mod hostile;
+
 /// `fmi2Component`.
 pub type Component = *mut c_void;
 /// `fmi2FMUstate`.
