@@ -41,7 +41,7 @@ use continuum::mesh::{Geometry, Mesh, Resolution};
 use continuum::sim::{Protocol, Record, Scheme, SimState, Simulation};
 use fmi2_slave::state::{ByteReader, ByteWriter};
 use fmi2_slave::{
-    Context, DefaultExperiment, InstanceInfo, Model, ModelError, ModelInfo, ModelResult,
+    fmt_num, Context, DefaultExperiment, InstanceInfo, Model, ModelError, ModelInfo, ModelResult,
     Variability, Variable,
 };
 
@@ -132,6 +132,16 @@ pub mod vr {
     /// calculated parameter `displacement_unknowns` (Integer)
     pub const DISPLACEMENT_UNKNOWNS: u32 = 63;
 }
+
+/// Most internal steps one `fmi2DoStep` takes (each a Newton solve of at most
+/// `NewtonOptions::max_iter` = 25 iterations): a communication step that needs more returns
+/// fmi2Discard before the model changes.
+pub const MAX_INTERNAL_STEPS: usize = 1000;
+/// Shortest communication step accepted (s; the glue discards a shorter one): the implicit
+/// schemes divide by the step squared.
+pub const MIN_STEP: f64 = 1e-6;
+/// Longest communication step accepted (s; the glue discards a longer one).
+pub const MAX_STEP: f64 = 3600.0;
 
 /// Names accepted by the `time_scheme` parameter.
 pub const SCHEMES: [&str; 4] = ["backward_euler", "newmark", "bdf2", "quasi_static"];
@@ -406,8 +416,19 @@ impl ContinuumFmu {
     }
 
     fn step(&mut self, t: f64, h: f64) -> ModelResult {
+        let dt_max = self.params.internal_step;
+        let steps = ((h / dt_max) - 1e-9).ceil().max(1.0);
+        if !(steps <= MAX_INTERNAL_STEPS as f64) {
+            // Checked before anything changes: the model is still at t.
+            return Err(ModelError::Discard(format!(
+                "a communication step of {} s needs {} internal steps of at most internal_step = {} s; one fmi2DoStep takes at most {MAX_INTERNAL_STEPS} (use a smaller communication step or a larger internal_step)",
+                fmt_num(h),
+                fmt_num(steps),
+                fmt_num(dt_max)
+            )));
+        }
         let poly = self.length_polynomial(t);
-        let n = ((h / self.params.internal_step) - 1e-9).ceil().max(1.0) as usize;
+        let n = steps as usize;
         let dt = h / n as f64;
         let l0 = self.rest_length();
         let u = self.excitation;
@@ -417,29 +438,22 @@ impl ContinuumFmu {
             .ok_or_else(|| ModelError::error("not initialized"))?;
         let saved: SimState = sim.state();
         let saved_probe = self.probe;
+        let saved_rec = self.rec;
+        let mut failure = None;
         for k in 1..=n {
             let tau = k as f64 * dt;
             let l = poly[0] + poly[1] * tau + 0.5 * poly[2] * tau * tau;
             if !(l.is_finite() && l > 0.0) {
-                // Parameters and state unchanged so far in this step: roll back.
-                let _ = sim.set_state(&saved);
-                self.probe = saved_probe;
-                return Err(ModelError::error(format!(
-                    "the end position {l} m at t = {} s is not a positive length",
-                    t + tau
-                )));
+                failure = Some(format!(
+                    "the end position {} m at t = {} s is not a positive length",
+                    fmt_num(l),
+                    fmt_num(t + tau)
+                ));
+                break;
             }
             if let Err(e) = sim.step_driven(dt, u, l - l0) {
-                sim.set_state(&saved)
-                    .map_err(|e2| ModelError::Fatal(format!("rollback failed: {e2}")))?;
-                self.probe = saved_probe;
-                if let Some(last) = sim.records.last_mut() {
-                    last.t = saved.t;
-                }
-                return Err(ModelError::Discard(format!(
-                    "step from t = {t} s (h = {h} s) failed at t = {} s: {e}; state rolled back",
-                    t + tau
-                )));
+                failure = Some(format!("failed at t = {} s: {e}", fmt_num(t + tau)));
+                break;
             }
             let x = sim.records.last().map_or(0.0, |r| r.probe_x);
             let v = (x - self.probe[0]) / dt;
@@ -449,7 +463,37 @@ impl ContinuumFmu {
                 sim.records.drain(..len - 2);
             }
         }
-        self.rec = sim.records.last().copied();
+        if failure.is_none() {
+            self.rec = sim.records.last().copied();
+            if let Some(r) =
+                (vr::FORCE..=vr::END_ACCELERATION).find(|&r| !self.output(r).is_finite())
+            {
+                failure = Some(format!(
+                    "output vr {r} would be {} at t = {} s",
+                    self.output(r),
+                    fmt_num(t + h)
+                ));
+            }
+        }
+        if let Some(why) = failure {
+            let sim = self
+                .sim
+                .as_mut()
+                .ok_or_else(|| ModelError::error("not initialized"))?;
+            sim.set_state(&saved)
+                .map_err(|e2| ModelError::Fatal(format!("rollback failed: {e2}")))?;
+            if let Some(last) = sim.records.last_mut() {
+                last.t = saved.t;
+            }
+            self.probe = saved_probe;
+            self.rec = saved_rec;
+            return Err(ModelError::Discard(format!(
+                "step from t = {} s (h = {} s) {why}; state rolled back to t = {} s",
+                fmt_num(t),
+                fmt_num(h),
+                fmt_num(t)
+            )));
+        }
         // Continue the same polynomial from t + h.
         self.prev_point = Some((t, poly[0]));
         self.length = [
@@ -482,6 +526,8 @@ impl Model for ContinuumFmu {
         i.license = "MIT OR Apache-2.0".into();
         i.max_input_derivative_order = 2;
         i.max_output_derivative_order = 0;
+        i.min_step_size = MIN_STEP;
+        i.max_step_size = MAX_STEP;
         i.default_experiment = Some(DefaultExperiment {
             start_time: 0.0,
             stop_time: 1.0,
@@ -505,7 +551,7 @@ impl Model for ContinuumFmu {
         vec![
             Variable::real(EXCITATION, "excitation").input().start(0.0).unit("1").min(0.0).max(1.0)
                 .description("Neural excitation (held over the communication step)"),
-            Variable::real(MTU_LENGTH, "mtu_length").input().start(g.muscle_length()).unit("m").min(0.0)
+            Variable::real(MTU_LENGTH, "mtu_length").input().start(g.muscle_length()).unit("m").min(1e-6).max(100.0)
                 .description("x position of the moving face of the bottom aponeurosis from the fixed face (the muscle length l; no tendon). Until the master sets it, the rest length of the chosen scale is used"),
             out(FORCE, "force", "N", "F_x on the moving face (tension positive), inertia of the face nodes included"),
             out(MUSCLE_LENGTH, "muscle_length", "m", "Muscle length l (fixed face to moving face in x)"),
@@ -531,7 +577,7 @@ impl Model for ContinuumFmu {
             out(END_ACCELERATION, "end_acceleration", "m/s2", "x acceleration of the moving face (the time scheme's acceleration)"),
             Variable::integer(NEWTON_ITERATIONS, "newton_iterations").output().depends_on(&[])
                 .description("Cumulative Newton iterations"),
-            Variable::real(SCALE, "scale").parameter(Fixed).start(p.scale).unit("1").min(0.0)
+            Variable::real(SCALE, "scale").parameter(Fixed).start(p.scale).unit("1").min(1e-3).max(1e3)
                 .description("Geometric length scale s (Table 5.2 lengths times s)"),
             Variable::real(ALPHA0, "alpha0").parameter(Fixed).start(p.alpha0).unit("deg").min(1.0).max(60.0)
                 .description("Fibre angle to the aponeurosis alpha0 (15, 20, 25, 30 deg in Chapter 5)"),
@@ -541,19 +587,19 @@ impl Model for ContinuumFmu {
                 .description("1 = Q1-P0 (mean dilatation), 2 = Q2-P1 (step-44)"),
             Variable::string(TIME_SCHEME, "time_scheme").parameter(Fixed).start(p.time_scheme.as_str())
                 .description("backward_euler (the lab's scheme), newmark (average acceleration), bdf2 (second order, damps unresolved modes) or quasi_static (no inertia)"),
-            Variable::real(INTERNAL_STEP, "internal_step").parameter(Fixed).start(p.internal_step).unit("s").min(0.0)
+            Variable::real(INTERNAL_STEP, "internal_step").parameter(Fixed).start(p.internal_step).unit("s").min(1e-6).max(1.0)
                 .description("Largest internal time step; a communication step is split into equal steps no longer than this"),
-            Variable::real(TAU_ACT, "tau_act").parameter(Fixed).start(p.tau_act).unit("s").min(0.0)
+            Variable::real(TAU_ACT, "tau_act").parameter(Fixed).start(p.tau_act).unit("s").min(1e-4).max(10.0)
                 .description("Activation time constant (Chapter 5 gives none; 0.045 s = slow fibres)"),
-            Variable::real(BETA, "beta").parameter(Fixed).start(p.beta).unit("1").min(0.0).max(1.0)
+            Variable::real(BETA, "beta").parameter(Fixed).start(p.beta).unit("1").min(1e-3).max(1.0)
                 .description("Deactivation/activation time-constant ratio"),
-            Variable::real(DENSITY, "density").parameter(Fixed).start(p.density).unit("kg/m3").min(0.0)
+            Variable::real(DENSITY, "density").parameter(Fixed).start(p.density).unit("kg/m3").min(100.0).max(1e5)
                 .description("Tissue density"),
-            Variable::real(MAX_ISOMETRIC_STRESS, "max_isometric_stress").parameter(Fixed).start(p.sigma0).unit("Pa").min(0.0)
+            Variable::real(MAX_ISOMETRIC_STRESS, "max_isometric_stress").parameter(Fixed).start(p.sigma0).unit("Pa").min(1e3).max(1e7)
                 .description("sigma0 of fibres and base materials"),
-            Variable::real(MAX_STRAIN_RATE, "max_strain_rate").parameter(Fixed).start(p.edot0).unit("1/s").min(0.0)
+            Variable::real(MAX_STRAIN_RATE, "max_strain_rate").parameter(Fixed).start(p.edot0).unit("1/s").min(0.01).max(1e3)
                 .description("edot0 of the fibre force-velocity relation"),
-            Variable::real(BULK_MODULUS, "bulk_modulus").parameter(Fixed).start(p.kappa).unit("Pa").min(0.0)
+            Variable::real(BULK_MODULUS, "bulk_modulus").parameter(Fixed).start(p.kappa).unit("Pa").min(1e5).max(1e10)
                 .description("kappa of the volumetric energy"),
             Variable::real(REST_LENGTH, "rest_length").calculated_parameter(Fixed).unit("m")
                 .description("Muscle length at rest, 0.27 s m"),

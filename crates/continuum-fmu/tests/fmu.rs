@@ -311,10 +311,8 @@ fn failures_are_reported_and_rolled_back() {
         false,
     )
     .expect("instantiate");
-    assert_eq!(bad.set_real(&[vr::TAU_ACT], &[0.0]), OK);
-    assert_eq!(bad.setup(0.0, None), OK);
-    assert_eq!(bad.enter_init(), OK);
-    assert_eq!(bad.exit_init(), ERROR);
+    // outside the declared [min, max]: refused when set (tests/hostile.rs checks every bound)
+    assert_eq!(bad.set_real(&[vr::TAU_ACT], &[0.0]), ERROR);
     assert!(errors(&bad.take_logs()).contains("tau_act"));
 }
 

@@ -64,6 +64,7 @@ fn init(s: &Slave) -> (i32, i32, i32) {
 fn started() -> Slave<'static> {
     let s = fresh();
     assert_eq!(init(&s), (OK, OK, OK), "{}", errors(&s.take_logs()));
+    assert_eq!(s.set_debug_logging(true, &[]), OK);
     s
 }
 

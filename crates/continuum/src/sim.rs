@@ -416,6 +416,9 @@ impl Simulation {
             // Best trial so far, taken if no step length satisfies the Armijo condition
             // (a non-monotone step; the iteration limit still bounds the loop).
             let mut best: Option<Trial> = None;
+            // Why the last trial failed when every step length inverted an element (then
+            // that, not "no convergence", is the reason to report).
+            let mut inverted = None;
             for _ in 0..=self.newton.max_halvings {
                 let mut ut = self.u.clone();
                 for (fi, &d) in self.model.free.iter().enumerate() {
@@ -432,7 +435,7 @@ impl Simulation {
                             best = Some((ut, rt, kt, ft, rtn));
                         }
                     }
-                    Err(Error::Inverted { .. }) => {}
+                    Err(e @ Error::Inverted { .. }) => inverted = Some(e),
                     Err(e) => return Err(e),
                 }
                 alpha *= 0.5;
@@ -446,11 +449,11 @@ impl Simulation {
                     rn = rtn;
                 }
                 None => {
-                    return Err(Error::NoConvergence {
+                    return Err(inverted.unwrap_or(Error::NoConvergence {
                         t: self.t,
                         iterations: it,
                         residual: rn,
-                    })
+                    }))
                 }
             }
         }

@@ -20,6 +20,7 @@ use std::path::PathBuf;
 use crate::instance::{masks, Instance, Phase, Snapshot, INSTANCE_MAGIC, STATE_MAGIC};
 use crate::log::{to_cstring, LogCategory, Logger};
 use crate::model::{Context, InstanceInfo, Model, ModelError};
+use crate::num::{fmt_num, unusable};
 use crate::types::*;
 use crate::uri::resource_location_to_path;
 use crate::variables::{Causality, VarTable, VarType, Variable};
@@ -416,6 +417,8 @@ fn instantiate_inner<M: Model>(
         strings: Vec::new(),
         max_input_derivative_order: model_info.max_input_derivative_order,
         max_output_derivative_order: model_info.max_output_derivative_order,
+        min_step_size: model_info.min_step_size,
+        max_step_size: model_info.max_step_size,
     });
     Box::into_raw(inst) as fmi2Component
 }
@@ -718,7 +721,54 @@ pub unsafe fn get_string<M: Model>(
     }
 }
 
-/// Checks that `v` may be set now and that `x` (if numeric) is finite and within [min, max].
+/// Why `x` lies outside the declared `[min, max]` of `v` (message naming the variable and the
+/// range), or `None`.
+fn out_of_bounds(v: &Variable, x: f64) -> Option<String> {
+    if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
+        return Some(format!(
+            "value {} for '{}' (vr {}) is outside [{}, {}]",
+            fmt_num(x),
+            v.name,
+            v.vr,
+            v.min.map_or("-inf".into(), fmt_num),
+            v.max.map_or("inf".into(), fmt_num)
+        ));
+    }
+    None
+}
+
+/// Checks the parameters (finite, normal, within `[min, max]`) and inputs (finite) of a
+/// model restored from a serialized state, through its getters: a forged payload with a
+/// valid envelope is rejected like the same values passed to `fmi2SetXXX`.
+fn check_restored<M: Model>(table: &VarTable, model: &mut M) -> Result<(), String> {
+    for v in table.variables() {
+        let param = v.causality == Causality::Parameter;
+        if !(param || v.causality == Causality::Input) {
+            continue;
+        }
+        let x = match v.var_type {
+            VarType::Real => model.get_real(v.vr).map_err(|e| e.message().to_owned())?,
+            VarType::Integer => f64::from(
+                model
+                    .get_integer(v.vr)
+                    .map_err(|e| e.message().to_owned())?,
+            ),
+            _ => continue,
+        };
+        let why = if !x.is_finite() || param {
+            unusable(x).map(|w| format!("'{}' (vr {}) = {} is {w}", v.name, v.vr, fmt_num(x)))
+        } else {
+            None
+        };
+        if let Some(w) = why.or_else(|| if param { out_of_bounds(v, x) } else { None }) {
+            return Err(w);
+        }
+    }
+    Ok(())
+}
+
+/// Checks that `v` may be set now and that `x` (if numeric) is finite, not subnormal and
+/// within [min, max].
 fn check_set(
     inst: &Instance<impl Model>,
     func: &str,
@@ -738,14 +788,16 @@ fn check_set(
                 v.name, v.vr
             ));
         }
-        if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
+        if let Some(why) = unusable(x) {
             return Err(format!(
-                "{func}: value {x} for '{}' (vr {}) is outside [{}, {}]",
+                "{func}: value {} for '{}' (vr {}) is {why}; subnormal numbers are rejected (no physical quantity of this model is that small, and they make the arithmetic slow or unbounded)",
+                fmt_num(x),
                 v.name,
-                v.vr,
-                v.min.map_or("-inf".into(), |m| m.to_string()),
-                v.max.map_or("inf".into(), |m| m.to_string())
+                v.vr
             ));
+        }
+        if let Some(why) = out_of_bounds(v, x) {
+            return Err(format!("{func}: {why}"));
         }
     }
     Ok(())
@@ -1096,6 +1148,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             if let Err(e) = model.deserialize_state(payload) {
                 return inst.fail(F, &format!("model payload rejected: {}", e.message()));
             }
+            if let Err(e) = check_restored(&inst.table, &mut model) {
+                return inst.fail(F, &format!("model payload rejected: {e}"));
+            }
             let snap = Snapshot {
                 magic: STATE_MAGIC,
                 phase,
@@ -1283,6 +1338,21 @@ pub unsafe fn do_step<M: Model>(
                     );
                 }
             }
+            if h < inst.min_step_size || h > inst.max_step_size {
+                inst.logger.log(
+                    Status::Discard,
+                    LogCategory::StatusDiscard,
+                    &format!(
+                        "{F}: communicationStepSize {} s is outside the accepted range [{}, {}] s (docs/fmi.md); the model is unchanged at t = {}",
+                        fmt_num(h),
+                        fmt_num(inst.min_step_size),
+                        fmt_num(inst.max_step_size),
+                        fmt_num(t)
+                    ),
+                );
+                inst.phase = Phase::StepFailed;
+                return Status::Discard;
+            }
             let mut ctx = Context::new(&inst.logger, inst.info.resource_dir.as_deref());
             let model = &mut inst.model;
             let r = model.do_step(t, h, &mut ctx);
@@ -1291,6 +1361,16 @@ pub unsafe fn do_step<M: Model>(
             match status {
                 Status::Ok | Status::Warning => {
                     inst.time = t + h;
+                    if let Some(why) = non_finite_output(&inst.table, &mut inst.model) {
+                        inst.phase = Phase::Error;
+                        return inst.fail(
+                            F,
+                            &format!(
+                                "after the step to t = {}: {why}; the instance is in the error state (restore a saved FMU state or reset)",
+                                fmt_num(t + h)
+                            ),
+                        );
+                    }
                     if terminate {
                         inst.terminate_requested = true;
                         inst.phase = Phase::StepFailed;
@@ -1313,6 +1393,29 @@ pub unsafe fn do_step<M: Model>(
             }
         })
     }
+}
+
+/// The first Real output that is not finite after a step (unless the model documents it as
+/// not computed), as a message.
+fn non_finite_output<M: Model>(table: &VarTable, model: &mut M) -> Option<String> {
+    for v in table.variables() {
+        if v.causality != Causality::Output || v.var_type != VarType::Real {
+            continue;
+        }
+        match model.get_real(v.vr) {
+            Ok(x) if x.is_finite() || model.output_not_computed(v.vr) => {}
+            Ok(x) => return Some(format!("output '{}' (vr {}) is {x}", v.name, v.vr)),
+            Err(e) => {
+                return Some(format!(
+                    "output '{}' (vr {}): {}",
+                    v.name,
+                    v.vr,
+                    e.message()
+                ))
+            }
+        }
+    }
+    None
 }
 
 /// `fmi2CancelStep`: only legal during an asynchronous step, which never happens here, so it

@@ -147,6 +147,10 @@ pub struct Instance<M: Model> {
     pub(crate) max_input_derivative_order: u32,
     /// Cached from [`crate::ModelInfo`].
     pub(crate) max_output_derivative_order: u32,
+    /// Cached from [`crate::ModelInfo`].
+    pub(crate) min_step_size: f64,
+    /// Cached from [`crate::ModelInfo`].
+    pub(crate) max_step_size: f64,
 }
 
 impl<M: Model> Instance<M> {

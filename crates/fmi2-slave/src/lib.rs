@@ -24,6 +24,7 @@ pub mod ffi;
 pub mod instance;
 pub mod log;
 pub mod model;
+pub mod num;
 pub mod state;
 pub mod types;
 pub mod uri;
@@ -33,6 +34,7 @@ pub mod xml;
 pub use model::{
     Context, DefaultExperiment, InstanceInfo, Model, ModelError, ModelInfo, ModelResult,
 };
+pub use num::fmt_num;
 pub use types::Status;
 pub use variables::{Causality, Initial, Value, VarTable, VarType, Variability, Variable};
 pub use xml::{documentation_html, guid, model_description};

@@ -71,6 +71,12 @@ pub struct ModelInfo {
     /// Extra log categories of the model (name, description), declared in addition to the
     /// glue's own categories.
     pub log_categories: Vec<(String, String)>,
+    /// Shortest communication step (s) `fmi2DoStep` accepts; a shorter one returns
+    /// `fmi2Discard` before the model is called (0 = no limit).
+    pub min_step_size: f64,
+    /// Longest communication step (s) `fmi2DoStep` accepts; a longer one returns
+    /// `fmi2Discard` before the model is called (infinity = no limit).
+    pub max_step_size: f64,
 }
 
 /// `DefaultExperiment` attributes.
@@ -98,6 +104,8 @@ impl ModelInfo {
             max_output_derivative_order: 0,
             default_experiment: None,
             log_categories: Vec::new(),
+            min_step_size: 0.0,
+            max_step_size: f64::INFINITY,
         }
     }
 }
@@ -220,6 +228,15 @@ pub trait Model: Clone + 'static {
 
     /// Reads a Real variable.
     fn get_real(&mut self, vr: u32) -> ModelResult<f64>;
+
+    /// True for a Real output that is documented as not computed in this configuration and
+    /// reads as NaN (for example a quantity the master switched off). After every
+    /// successful `fmi2DoStep` the glue reads all Real outputs; any other non-finite value
+    /// moves the instance into the error state with a logged reason, so a non-finite output
+    /// is never returned with `fmi2OK`.
+    fn output_not_computed(&self, _vr: u32) -> bool {
+        false
+    }
     /// Writes a Real variable (already checked: settable now, finite, within [min, max]).
     fn set_real(&mut self, vr: u32, value: f64, ctx: &mut Context) -> ModelResult;
 

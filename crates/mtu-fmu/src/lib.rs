@@ -57,7 +57,7 @@ use std::path::PathBuf;
 
 use fmi2_slave::state::{ByteReader, ByteWriter, StateError};
 use fmi2_slave::{
-    Context, DefaultExperiment, InstanceInfo, Model, ModelError, ModelInfo, ModelResult,
+    fmt_num, Context, DefaultExperiment, InstanceInfo, Model, ModelError, ModelInfo, ModelResult,
     Variability, Variable,
 };
 use muscle::chain::{Chain, EndCondition, Motion, Observation};
@@ -195,9 +195,21 @@ pub const METABOLIC_QUANTITIES: [(&str, &str, &str); 5] = [
 pub const PAYLOAD_VERSION: u8 = 1;
 
 /// Longest communication step accepted (s); a longer one returns fmi2Discard before the
-/// model changes. The integrator needs at least `h / h_max` (`h_max` = 0.05 s) internal
-/// steps, in practice about 1.3 per millisecond in the Chapter 4 condition.
+/// model changes (checked by the glue). The integrator needs at least `h / h_max` (`h_max` =
+/// 0.05 s) internal steps, in practice about 1.3 per millisecond in the Chapter 4 condition.
 pub const MAX_STEP: f64 = 3600.0;
+
+/// Shortest communication step accepted (s): below it `t + h` loses the step in rounding
+/// at the times of interest and the Hermite input polynomial divides by `h`; a shorter step
+/// returns fmi2Discard before the model changes (checked by the glue).
+pub const MIN_STEP: f64 = 1e-9;
+
+/// Most integrator step attempts (accepted and rejected) one `fmi2DoStep` may take
+/// ([`muscle::integrate::Tolerances::max_steps`]). Past it the step returns fmi2Discard with
+/// the model restored to the start of the step. Far above what smooth inputs need (a 1 s
+/// communication step of the Chapter 4 condition takes about 1 300), it bounds the work of a
+/// step whatever the inputs.
+pub const MAX_STEPS_PER_DO_STEP: u64 = 10_000;
 
 /// The preset whose values are the declared start values.
 pub const DEFAULT_PRESET: &str = "rat_plantaris";
@@ -384,9 +396,13 @@ impl MtuFmu {
             Some(t) => Tolerances {
                 rtol: t,
                 atol: t,
+                max_steps: MAX_STEPS_PER_DO_STEP,
                 ..Default::default()
             },
-            None => Tolerances::default(),
+            None => Tolerances {
+                max_steps: MAX_STEPS_PER_DO_STEP,
+                ..Default::default()
+            },
         };
         Ok(Config {
             params,
@@ -506,42 +522,118 @@ impl MtuFmu {
     }
 
     /// Advances the simulation by one communication step (see the crate documentation).
-    pub fn step(&mut self, t: f64, h: f64) -> ModelResult {
-        let Some(sim) = self.sim.as_mut() else {
+    /// Any failure (the step budget used up, an integration failure, an invalid
+    /// extrapolated input, a non-finite output) returns fmi2Discard with the model restored
+    /// to the start of the step.
+    pub fn step(&mut self, t: f64, h: f64, ctx: &mut Context) -> ModelResult {
+        if self.sim.is_none() {
             return Err(ModelError::error("the model is not initialized"));
-        };
-        if h > MAX_STEP {
-            // Checked before anything changes, so the model is still at t (Discard semantics).
-            return Err(ModelError::Discard(format!(
-                "communication step {h} s exceeds {MAX_STEP} s: the stiff integrator (at most {} s per internal step) cannot cover it in reasonable time; use smaller steps",
-                self.config.as_ref().map_or(0.05, |c| c.tol.h_max)
-            )));
         }
+        let saved = (self.sim.clone(), self.input.clone());
         self.cache = Cache::default();
-        sim.set_excitation(self.excitation).map_err(lib_err)?;
+        match self.try_step(t, h, ctx) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                (self.sim, self.input) = saved;
+                self.cache = Cache::default();
+                Err(ModelError::Discard(format!(
+                    "{e}; the model is left at t = {} (a smaller step, or restoring a saved FMU state, may help)",
+                    fmt_num(t)
+                )))
+            }
+        }
+    }
+
+    /// The first-step input jump (see `docs/fmi.md`): a master that does not pass the
+    /// connected initial values sets `mtu_length` for the first time at the first step.
+    /// The input track is restarted from that value and the simulation re-initialized
+    /// there, with a logged warning; without this the jump from the start value is an
+    /// input with a single previous sample, which the extrapolation overshoots.
+    fn restart_at_first_step(&mut self, t: f64, ctx: &mut Context) -> Result<(), String> {
+        let Some(x) = self.input.pending_x else {
+            return Ok(());
+        };
+        let x_init = self.input.eval(t).0;
+        if (x - x_init).abs() <= 1e-12 * x_init.abs().max(x.abs()) {
+            return Ok(());
+        }
+        let Some(cfg) = self.config.clone() else {
+            return Ok(());
+        };
+        let mut track = InputTrack::new(t, x);
+        track.pending_v = self.input.pending_v;
+        track.pending_a = self.input.pending_a;
+        track.commit(t);
+        let [x0, v, a, j] = track.taylor;
+        let motion = Motion::Polynomial {
+            t0: t,
+            c: [x0, v, 0.5 * a, j / 6.0],
+        };
+        let sim = cfg
+            .build(t, self.initial_activation, motion, self.excitation)
+            .map_err(|e| e.message().to_owned())?;
+        ctx.warn(&format!(
+            "fmi2DoStep: mtu_length is {} m at the first step but was {} m at initialization (the master did not pass the connected initial value): the input track restarts from {} m and the muscle is re-initialized there at t = {}; set the initial value in initialization mode to avoid this",
+            fmt_num(x),
+            fmt_num(x_init),
+            fmt_num(x),
+            fmt_num(t)
+        ));
+        self.input = track;
+        self.sim = Some(sim);
+        Ok(())
+    }
+
+    fn try_step(&mut self, t: f64, h: f64, ctx: &mut Context) -> Result<(), String> {
+        let lib = |e: muscle::Error| e.to_string();
+        if self.sim.as_ref().is_some_and(|s| s.t() == self.start_time) {
+            self.restart_at_first_step(t, ctx)?;
+        }
+        let Some(sim) = self.sim.as_mut() else {
+            return Err("the model is not initialized".into());
+        };
+        sim.set_excitation(self.excitation).map_err(lib)?;
         self.input.commit(t);
         let (x0, v0) = match sim.chain().end() {
             EndCondition::Prescribed(m) => {
                 let (x, v, _) = m.eval(t);
                 (x, v)
             }
-            EndCondition::Load(_) => return Err(ModelError::error("the end is not prescribed")),
+            EndCondition::Load(_) => return Err("the end is not prescribed".into()),
         };
         let (x1, v1) = self.input.eval(t + h);
         if !(x1.is_finite() && v1.is_finite() && x1 > 0.0) {
-            return Err(ModelError::error(format!(
-                "mtu_length extrapolated from the input and its derivatives to {x1} m (velocity {v1} m/s) at t = {}: must be finite and > 0",
-                t + h
-            )));
+            return Err(format!(
+                "mtu_length extrapolated from the input and its derivatives to {} m (velocity {} m/s) at t = {}: must be finite and > 0",
+                fmt_num(x1),
+                fmt_num(v1),
+                fmt_num(t + h)
+            ));
         }
         let c = input::hermite(x0, v0, x1, v1, h);
         sim.set_motion(Motion::Polynomial { t0: t, c }, false)
-            .map_err(lib_err)?;
-        sim.advance_to(t + h).map_err(|e| {
-            ModelError::error(format!(
-                "{e} (restore a saved FMU state or reset; a smaller tolerance or step may help)"
-            ))
-        })
+            .map_err(lib)?;
+        sim.advance_to(t + h).map_err(lib)?;
+        let o = sim.observe();
+        let checked = [
+            ("force", o.force),
+            ("muscle_length", o.muscle_length),
+            ("muscle_velocity", o.muscle_velocity),
+            ("tendon_length", o.tendon_length),
+            ("activation", o.activation),
+            ("work", o.work),
+            ("kinetic_energy", o.kinetic),
+            ("elastic_energy", o.elastic),
+            ("dissipated_energy", o.dissipated),
+            ("ce_work", o.ce_work),
+        ];
+        if let Some((name, x)) = checked.iter().find(|(_, x)| !x.is_finite()) {
+            return Err(format!(
+                "output `{name}` would be {x} at t = {}",
+                fmt_num(t + h)
+            ));
+        }
+        Ok(())
     }
 
     fn write_params(w: &mut ByteWriter, p: &MuscleParams) {
@@ -617,6 +709,8 @@ impl Model for MtuFmu {
         i.license = "MIT OR Apache-2.0".into();
         i.max_input_derivative_order = 2;
         i.max_output_derivative_order = 0;
+        i.min_step_size = MIN_STEP;
+        i.max_step_size = MAX_STEP;
         i.default_experiment = Some(DefaultExperiment {
             start_time: 0.0,
             stop_time: 2.0,
@@ -648,7 +742,7 @@ impl Model for MtuFmu {
         let mut v = vec![
             Variable::real(EXCITATION, "excitation").input().start(0.0).unit("1").min(0.0).max(1.0)
                 .description("Neural excitation u in [0, 1], held constant over a step (a change restarts the integrator)"),
-            Variable::real(MTU_LENGTH, "mtu_length").input().start(d.l0).unit("m").min(0.0).max(100.0)
+            Variable::real(MTU_LENGTH, "mtu_length").input().start(d.l0).unit("m").min(1e-6).max(100.0)
                 .description("Position of the moving end = MTU length (the muscle length without a tendon); interpolated with input derivatives up to order 2, or from the last three values without them"),
             out(FORCE, "force", "N", "Tension at the moving end F_end (spec section 5; the tendon force with a tendon)"),
             out(MUSCLE_LENGTH, "muscle_length", "m", "Length of the muscle belly (position of mass N, sum of the segments)"),
@@ -689,29 +783,29 @@ impl Model for MtuFmu {
                 .description("Fibre type \"fast\" or \"slow\" (selects the metabolic constants)"),
             Variable::integer(N_MASSES, "n_masses").parameter(Fixed).start(p.n_masses as i32).min(0.0).max(256.0)
                 .description("Number of point masses N; 0 = massless root model"),
-            par(SCALE, "scale", "1", p.scale, "Geometric length scale s (> 0)"),
-            par(OPTIMAL_LENGTH, "optimal_length", "m", p.optimal_length, "Optimal length l0 at the root scale (> 0)"),
-            par(MAX_ISOMETRIC_STRESS, "max_isometric_stress", "Pa", p.max_isometric_stress, "Maximum isometric stress sigma0 (> 0)"),
-            par(DENSITY, "density", "kg/m3", p.density, "Muscle density rho (> 0)"),
-            par(ASPECT_RATIO, "aspect_ratio", "1", p.aspect_ratio, "Aspect ratio l0 / diameter (> 0)"),
-            par(MAX_STRAIN_RATE, "max_strain_rate", "1/s", p.max_strain_rate, "Maximum strain rate edot0 (> 0)"),
-            par(TAU_ACT, "tau_act", "s", p.tau_act, "Activation time constant tau_act (> 0)"),
-            par(BETA, "beta", "1", p.beta, "Deactivation ratio beta in (0, 1]").max(1.0),
-            par(DAMPING, "damping", "1", p.damping, "Non-dimensional parallel damping d"),
+            par(SCALE, "scale", "1", p.scale, "Geometric length scale s (> 0)").min(0.001).max(1000.0),
+            par(OPTIMAL_LENGTH, "optimal_length", "m", p.optimal_length, "Optimal length l0 at the root scale (> 0)").min(0.0001).max(10.0),
+            par(MAX_ISOMETRIC_STRESS, "max_isometric_stress", "Pa", p.max_isometric_stress, "Maximum isometric stress sigma0 (> 0)").min(1000.0).max(10000000.0),
+            par(DENSITY, "density", "kg/m3", p.density, "Muscle density rho (> 0)").min(100.0).max(100000.0),
+            par(ASPECT_RATIO, "aspect_ratio", "1", p.aspect_ratio, "Aspect ratio l0 / diameter (> 0)").min(0.1).max(10000.0),
+            par(MAX_STRAIN_RATE, "max_strain_rate", "1/s", p.max_strain_rate, "Maximum strain rate edot0 (> 0)").min(0.01).max(1000.0),
+            par(TAU_ACT, "tau_act", "s", p.tau_act, "Activation time constant tau_act (> 0)").min(0.0001).max(10.0),
+            par(BETA, "beta", "1", p.beta, "Deactivation ratio beta in (0, 1]").min(0.001).max(1.0),
+            par(DAMPING, "damping", "1", p.damping, "Non-dimensional parallel damping d").min(0.0).max(1000.0),
             Variable::boolean(TENDON, "tendon").parameter(Fixed).start(p.tendon)
                 .description("Series tendon (spec section 6; needs n_masses >= 1)"),
-            par(TENDON_SLACK_LENGTH, "tendon_slack_length", "m", p.tendon_slack_length, "Tendon slack length at the root scale (> 0; scales with s)"),
-            par(TENDON_STIFFNESS_FACTOR, "tendon_stiffness_factor", "1", p.tendon_stiffness_factor, "Tendon stiffness factor k_t (> 0; scales the strain axis)"),
+            par(TENDON_SLACK_LENGTH, "tendon_slack_length", "m", p.tendon_slack_length, "Tendon slack length at the root scale (> 0; scales with s)").min(0.0001).max(10.0),
+            par(TENDON_STIFFNESS_FACTOR, "tendon_stiffness_factor", "1", p.tendon_stiffness_factor, "Tendon stiffness factor k_t (> 0; scales the strain axis)").min(0.001).max(1000.0),
             Variable::boolean(HISTORY_EFFECTS, "history_effects").parameter(Fixed).start(p.history_effects)
                 .description("History-dependent force enhancement and depression (spec section 7; massless model only)"),
-            par(ADDED_MASS, "added_mass", "kg", p.added_mass, "Added mass (Chapter 4), absolute"),
+            par(ADDED_MASS, "added_mass", "kg", p.added_mass, "Added mass (Chapter 4), absolute").min(0.0).max(1000.0),
             Variable::integer(ADDED_MASS_INDEX, "added_mass_index").parameter(Fixed).start(p.added_mass_index as i32).min(1.0).max(256.0)
                 .description("Point mass carrying lumped added mass, 1-based from the fixed end (9 of 16 = 56 %)"),
             Variable::boolean(ADDED_MASS_DISTRIBUTED, "added_mass_distributed").parameter(Fixed).start(p.added_mass_distributed)
                 .description("Spread the added mass evenly over all point masses"),
             Variable::integer(PROBE_INDEX, "probe_index").parameter(Tunable).start(0).min(0.0).max(256.0)
                 .description("Point mass followed by the probe outputs, 1-based from the fixed end; 0 = mass N (the muscle's moving end)"),
-            par(INITIAL_ACTIVATION, "initial_activation", "1", 0.0, "Activation at the start time").max(1.0),
+            par(INITIAL_ACTIVATION, "initial_activation", "1", 0.0, "Activation at the start time").min(0.0).max(1.0),
             Variable::boolean(METABOLICS, "metabolics").parameter(Fixed).start(true)
                 .description("Integrate the six metabolic cost models (false: faster, metabolic outputs NaN)"),
             Variable::boolean(METABOLIC_HEAT_FLOOR, "metabolic_heat_floor").parameter(Fixed).start(false)
@@ -781,8 +875,13 @@ impl Model for MtuFmu {
         Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64, _ctx: &mut Context) -> ModelResult {
-        self.step(t, h)
+    fn do_step(&mut self, t: f64, h: f64, ctx: &mut Context) -> ModelResult {
+        self.step(t, h, ctx)
+    }
+
+    fn output_not_computed(&self, r: u32) -> bool {
+        // documented: the metabolic outputs are NaN when metabolics = false
+        !self.metabolics && (vr::METABOLIC_BASE..vr::METABOLIC_BASE + 60).contains(&r)
     }
 
     fn get_real(&mut self, r: u32) -> ModelResult<f64> {
@@ -1079,7 +1178,7 @@ impl Model for MtuFmu {
                 atol: r.f64().map_err(state_err)?,
                 h_max: r.f64().map_err(state_err)?,
                 h_init: r.f64().map_err(state_err)?,
-                ..Default::default()
+                max_steps: MAX_STEPS_PER_DO_STEP,
             };
             let snap = r.bytes().map_err(state_err)?;
             let cfg = Config {

@@ -371,10 +371,18 @@ fn preset_selects_the_base_and_explicit_parameters_override_it() {
 
 #[test]
 fn invalid_parameters_are_rejected_at_exit_initialization_naming_the_field() {
+    // Values outside the declared [min, max] are refused when set (tests/hostile.rs checks
+    // every bound); what remains for initialization are the combinations.
+    for (r, name) in [
+        (vr::TAU_ACT, "tau_act"),
+        (vr::SCALE, "scale"),
+        (vr::BETA, "beta"),
+    ] {
+        let s = new_slave("bad");
+        assert_eq!(s.set_real(&[r], &[0.0]), ERROR, "{name} = 0");
+        assert!(errors(&s.take_logs()).contains(name));
+    }
     let cases: Vec<(Vec<P>, &str)> = vec![
-        (vec![P::R(vr::TAU_ACT, 0.0)], "`tau_act`"),
-        (vec![P::R(vr::SCALE, 0.0)], "`scale`"),
-        (vec![P::R(vr::BETA, 0.0)], "`beta`"),
         (
             vec![P::I(vr::N_MASSES, 0), P::B(vr::TENDON, true)],
             "`tendon`",
@@ -790,20 +798,12 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
         (
             "negative position",
             |s| s.set_real(&[vr::MTU_LENGTH], &[-0.01]),
-            "outside [0, 100]",
+            "outside [1e-6, 100]",
         ),
         (
             "inf position derivative",
             |s| s.set_input_derivatives(&[vr::MTU_LENGTH], &[1], &[f64::INFINITY]),
             "not finite",
-        ),
-        (
-            "derivative extrapolates below zero",
-            |s| {
-                s.set_input_derivatives(&[vr::MTU_LENGTH], &[1], &[-1e3]);
-                s.do_step(0.0, 1e-3)
-            },
-            "mtu_length extrapolated",
         ),
         (
             "excitation derivative",
@@ -879,7 +879,9 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
     assert_eq!(s.do_step(0.0, 1e300), DISCARD);
     let logs = s.take_logs();
     assert!(
-        logs.iter().any(|r| r.message.contains("exceeds 3600 s")),
+        logs.iter().any(|r| r
+            .message
+            .contains("outside the accepted range [1e-9, 3600] s")),
         "{logs:?}"
     );
     assert_eq!(outputs(&s), before);
@@ -1141,4 +1143,26 @@ fn random_call_sequences_never_crash() {
         counts[OK as usize] > 500 && counts[ERROR as usize] > 100,
         "{counts:?}"
     );
+}
+
+/// Input derivatives that extrapolate the MTU length below zero within the step: the step
+/// is discarded with the reason and the model is left at the start of the step.
+#[test]
+fn derivative_extrapolating_below_zero_discards_the_step() {
+    let s = started(&[]);
+    assert_eq!(s.set_debug_logging(true, &[]), OK);
+    let before = outputs(&s);
+    assert_eq!(
+        s.set_input_derivatives(&[vr::MTU_LENGTH], &[1], &[-1e3]),
+        OK
+    );
+    assert_eq!(s.do_step(0.0, 1e-3), DISCARD);
+    let logs = s.take_logs();
+    assert!(
+        logs.iter()
+            .any(|r| r.message.contains("mtu_length extrapolated")),
+        "{logs:?}"
+    );
+    assert_eq!(outputs(&s), before);
+    assert_eq!(s.last_successful_time(), (OK, 0.0));
 }

@@ -115,6 +115,7 @@ fn work_per_step_is_bounded() {
         s.do_step(0.0, 0.1)
     });
     assert_eq!(r, OK, "{}", errors(&s.take_logs()));
+    assert_eq!(s.set_debug_logging(true, &[]), OK);
     // The master moves the end to 2.0 m (50 L0) at t = 0.1 s.
     assert_eq!(s.set_real(&[vr::MTU_LENGTH], &[2.0]), OK);
     let before = outputs(&s);
@@ -163,6 +164,7 @@ fn declared_bounds_are_truthful() {
 #[test]
 fn huge_values_are_reported_in_exponent_notation() {
     let s = started();
+    assert_eq!(s.set_debug_logging(true, &[]), OK);
     let r = s.do_step(0.0, 1e300);
     let log = s
         .take_logs()

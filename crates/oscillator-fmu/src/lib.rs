@@ -41,6 +41,18 @@
 //! `effective_rest_length`. The defaults of `mass` etc. are the root-scale values of that same
 //! formula, so both settings agree at `s = 1`.
 
+//!
+//! # Bounds and step limits
+//!
+//! Every Real parameter and input declares the range it accepts (`min`/`max` in the model
+//! description; subnormal values are refused by the glue). The parameters in use
+//! ([`Oscillator::effective`]) are checked again at `fmi2ExitInitializationMode`, after a
+//! tunable change and after `fmi2DeSerializeFMUstate`: mass > 0, stiffness and damping
+//! >= 0, all finite and normal. A communication step must lie in
+//! [[`MIN_STEP`], [`MAX_STEP`]] s (else `fmi2Discard`, the model unchanged); one step
+//! costs one 5x5 matrix exponential (at most [`expm::MAX_SQUARINGS`] products) and a step
+//! whose result would not be finite is discarded with the state left at the start of the step.
+
 pub mod expm;
 
 use std::f64::consts::PI;
@@ -98,6 +110,11 @@ pub mod vr {
     /// calculated parameter `effective_rest_length` [m]
     pub const EFFECTIVE_REST_LENGTH: u32 = 33;
 }
+
+/// Shortest communication step accepted (s).
+pub const MIN_STEP: f64 = 1e-9;
+/// Longest communication step accepted (s).
+pub const MAX_STEP: f64 = 3600.0;
 
 /// Table 2.3 root values and Table 2.1 root geometry.
 pub mod defaults {
@@ -193,16 +210,31 @@ impl Oscillator {
     }
 
     fn check(&self) -> ModelResult {
+        use fmi2_slave::fmt_num;
         let [m, k, b, x0] = self.effective();
-        if self.use_scaling && self.convenience[0] <= 0.0 {
-            return Err(ModelError::error("scale must be > 0"));
-        }
-        if !(m > 0.0 && m.is_finite()) {
-            return Err(ModelError::error(format!("the mass must be > 0 (is {m})")));
-        }
-        if !(k >= 0.0 && k.is_finite() && b >= 0.0 && b.is_finite() && x0.is_finite()) {
+        let how = if self.use_scaling {
+            " (from scale, c1, c2, f_d, optimal_length and max_isometric_force, use_scaling = true)"
+        } else {
+            ""
+        };
+        if !(m.is_normal() && m > 0.0) {
             return Err(ModelError::error(format!(
-                "stiffness and damping must be finite and >= 0 (k = {k}, b = {b})"
+                "the mass in use must be finite and > 0 (is {}{how})",
+                fmt_num(m)
+            )));
+        }
+        for (name, x) in [("stiffness", k), ("damping", b)] {
+            if !(x.is_finite() && x >= 0.0 && (x == 0.0 || x.is_normal())) {
+                return Err(ModelError::error(format!(
+                    "the {name} in use must be finite, normal and >= 0 (is {}{how})",
+                    fmt_num(x)
+                )));
+            }
+        }
+        if !x0.is_finite() {
+            return Err(ModelError::error(format!(
+                "the rest length in use must be finite (is {}{how})",
+                fmt_num(x0)
             )));
         }
         Ok(())
@@ -237,8 +269,10 @@ impl Oscillator {
         Ok([x, v, a, j, s])
     }
 
-    /// Advances the state exactly by `h` (see the crate documentation).
-    pub fn advance(&mut self, h: f64) {
+    /// Advances the state exactly by `h` (see the crate documentation). On failure (a
+    /// non-finite matrix exponential or result) the state is unchanged and the reason is
+    /// returned.
+    pub fn advance(&mut self, h: f64) -> Result<(), String> {
         let p = self.effective();
         let [m, k, b, x0] = p;
         let key = [h, m, k, b];
@@ -252,7 +286,15 @@ impl Oscillator {
                 a[1][2] = h / m;
                 a[2][3] = h;
                 a[3][4] = h;
-                let e = expm::expm(&a);
+                let e = expm::expm(&a).ok_or_else(|| {
+                    format!(
+                        "the step matrix is not finite (h = {} s, m = {} kg, k = {} N/m, b = {} N.s/m)",
+                        fmi2_slave::fmt_num(h),
+                        fmi2_slave::fmt_num(m),
+                        fmi2_slave::fmt_num(k),
+                        fmi2_slave::fmt_num(b)
+                    )
+                })?;
                 self.cache = Some((key, e));
                 e
             }
@@ -263,9 +305,19 @@ impl Oscillator {
         for (i, o) in out.iter_mut().enumerate() {
             *o = (0..expm::N).map(|j| e[i][j] * z[j]).sum();
         }
+        let force = [f + f1 * h + 0.5 * f2 * h * h, f1 + f2 * h, f2];
+        if !(out[0].is_finite() && out[1].is_finite() && force.iter().all(|x| x.is_finite())) {
+            return Err(format!(
+                "the state after a step of {} s would not be finite (position {}, velocity {})",
+                fmi2_slave::fmt_num(h),
+                fmi2_slave::fmt_num(out[0]),
+                fmi2_slave::fmt_num(out[1])
+            ));
+        }
         self.x = out[0];
         self.v = out[1];
-        self.force = [f + f1 * h + 0.5 * f2 * h * h, f1 + f2 * h, f2];
+        self.force = force;
+        Ok(())
     }
 }
 
@@ -284,6 +336,8 @@ impl Model for Oscillator {
         i.license = "MIT OR Apache-2.0".into();
         i.max_input_derivative_order = 2;
         i.max_output_derivative_order = 2;
+        i.min_step_size = MIN_STEP;
+        i.max_step_size = MAX_STEP;
         i.default_experiment = Some(DefaultExperiment {
             start_time: 0.0,
             stop_time: 5.0,
@@ -298,7 +352,7 @@ impl Model for Oscillator {
         use Variability::{Fixed, Tunable};
         let [m, k, b, x0] = root_parameters();
         vec![
-            Variable::real(FORCE, "force").input().start(0.0).unit("N")
+            Variable::real(FORCE, "force").input().start(0.0).unit("N").min(-1e9).max(1e9)
                 .description("Force applied to the mass by the muscle (tension positive, pulls towards smaller position)"),
             Variable::real(POSITION, "position").output().unit("m").depends_on(&[])
                 .description("Position of the mass = the muscle length it imposes"),
@@ -306,33 +360,33 @@ impl Model for Oscillator {
                 .description("Velocity of the mass"),
             Variable::real(ACCELERATION, "acceleration").output().unit("m/s2").depends_on(&[FORCE])
                 .description("Acceleration (k (x0 - x) - b v - F) / m (direct feedthrough of force)"),
-            Variable::real(MASS, "mass").parameter(Tunable).start(m).unit("kg").min(0.0)
-                .description("Oscillator mass m (> 0); used unless use_scaling"),
-            Variable::real(STIFFNESS, "stiffness").parameter(Tunable).start(k).unit("N/m").min(0.0)
+            Variable::real(MASS, "mass").parameter(Tunable).start(m).unit("kg").min(1e-9).max(1e6)
+                .description("Oscillator mass m; used unless use_scaling"),
+            Variable::real(STIFFNESS, "stiffness").parameter(Tunable).start(k).unit("N/m").min(0.0).max(1e12)
                 .description("Spring stiffness k; used unless use_scaling"),
-            Variable::real(DAMPING, "damping").parameter(Tunable).start(b).unit("N.s/m").min(0.0)
+            Variable::real(DAMPING, "damping").parameter(Tunable).start(b).unit("N.s/m").min(0.0).max(1e9)
                 .description("Damping coefficient b; used unless use_scaling"),
-            Variable::real(REST_LENGTH, "rest_length").parameter(Tunable).start(x0).unit("m")
+            Variable::real(REST_LENGTH, "rest_length").parameter(Tunable).start(x0).unit("m").min(-1e3).max(1e3)
                 .description("Position x0 at which the spring is unloaded; used unless use_scaling"),
-            Variable::real(INITIAL_POSITION, "initial_position").parameter(Fixed).start(L0).unit("m")
+            Variable::real(INITIAL_POSITION, "initial_position").parameter(Fixed).start(L0).unit("m").min(-1e3).max(1e3)
                 .description("Position at the start time (absolute, not scaled)"),
-            Variable::real(INITIAL_VELOCITY, "initial_velocity").parameter(Fixed).start(0.0).unit("m/s")
+            Variable::real(INITIAL_VELOCITY, "initial_velocity").parameter(Fixed).start(0.0).unit("m/s").min(-1e3).max(1e3)
                 .description("Velocity at the start time"),
             Variable::boolean(USE_SCALING, "use_scaling").parameter(Fixed).start(false)
                 .description("If true, m, k, b and x0 are computed from scale, c1, c2, c3, f_d, optimal_length and max_isometric_force (spec section 4) and mass/stiffness/damping/rest_length are ignored"),
-            Variable::real(SCALE, "scale").parameter(Fixed).start(1.0).unit("1").min(0.0)
-                .description("Geometric length scale s (> 0): m, k, b and x0 scale with s"),
-            Variable::real(C1, "c1").parameter(Fixed).start(defaults::C1).unit("1").min(0.0)
+            Variable::real(SCALE, "scale").parameter(Fixed).start(1.0).unit("1").min(1e-3).max(1e3)
+                .description("Geometric length scale s: m, k, b and x0 scale with s"),
+            Variable::real(C1, "c1").parameter(Fixed).start(defaults::C1).unit("1").min(0.0).max(1e3)
                 .description("Frequency factor c1 (Table 2.3): k = m (2 pi c1 f_d)^2, b = 4 pi m c1 f_d"),
-            Variable::real(C2, "c2").parameter(Fixed).start(defaults::C2).unit("kg/N").min(0.0)
+            Variable::real(C2, "c2").parameter(Fixed).start(defaults::C2).unit("kg/N").min(1e-6).max(1e6)
                 .description("Mass factor c2 (Table 2.3): m = c2 F0_root s"),
-            Variable::real(C3, "c3").parameter(Fixed).start(defaults::C3).unit("1")
+            Variable::real(C3, "c3").parameter(Fixed).start(defaults::C3).unit("1").min(-1e3).max(1e3)
                 .description("Rest-length factor c3 (Table 2.3): x0 = c3 l0_root s"),
-            Variable::real(F_D, "f_d").parameter(Fixed).start(defaults::F_D).unit("Hz").min(0.0)
+            Variable::real(F_D, "f_d").parameter(Fixed).start(defaults::F_D).unit("Hz").min(0.0).max(1e6)
                 .description("Design frequency f_d (Table 2.3); tunes k and b only"),
-            Variable::real(OPTIMAL_LENGTH, "optimal_length").parameter(Fixed).start(L0).unit("m").min(0.0)
+            Variable::real(OPTIMAL_LENGTH, "optimal_length").parameter(Fixed).start(L0).unit("m").min(1e-6).max(10.0)
                 .description("Root-scale muscle optimal length l0 used by use_scaling"),
-            Variable::real(MAX_ISOMETRIC_FORCE, "max_isometric_force").parameter(Fixed).start(f0()).unit("N").min(0.0)
+            Variable::real(MAX_ISOMETRIC_FORCE, "max_isometric_force").parameter(Fixed).start(f0()).unit("N").min(1e-6).max(1e9)
                 .description("Root-scale maximum isometric force F0 used by use_scaling"),
             Variable::real(EFFECTIVE_MASS, "effective_mass").calculated_parameter(Tunable).unit("kg")
                 .description("Mass in use"),
@@ -359,9 +413,15 @@ impl Model for Oscillator {
 
     fn do_step(&mut self, _t: f64, h: f64, _ctx: &mut Context) -> ModelResult {
         self.check()?;
-        self.advance(h);
-        if !(self.x.is_finite() && self.v.is_finite()) {
-            return Err(ModelError::error("the state became non-finite"));
+        self.advance(h).map_err(|e| {
+            ModelError::Discard(format!("{e}; the state is left at the start of the step"))
+        })?;
+        // acceleration (direct feedthrough of the force polynomial) must be finite too
+        let a = self.x_derivatives()?[2];
+        if !a.is_finite() {
+            return Err(ModelError::error(format!(
+                "the acceleration after the step is {a}"
+            )));
         }
         Ok(())
     }
@@ -521,6 +581,10 @@ impl Model for Oscillator {
             return Err(ModelError::error(
                 "oscillator payload contains non-finite values",
             ));
+        }
+        if s.initialized {
+            s.check()
+                .map_err(|e| ModelError::error(format!("oscillator payload: {}", e.message())))?;
         }
         *self = s;
         Ok(())

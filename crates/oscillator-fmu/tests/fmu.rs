@@ -513,7 +513,7 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
         (
             "negative mass",
             |s| s.set_real(&[vr::MASS], &[-1.0]),
-            "outside [0, inf]",
+            "outside [1e-9, 1e6]",
         ),
         (
             "zero mass",
@@ -747,7 +747,7 @@ fn throughput_ffi_vs_direct() {
     let mut acc = 0.0;
     for i in 0..n {
         o.force = [1e-3 * (i % 10) as f64, 0.0, 0.0];
-        o.advance(h);
+        o.advance(h).expect("finite step");
         acc += o.x + o.v;
     }
     let direct = t0.elapsed().as_secs_f64() / n as f64;
