@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="continuum" guid="{08490980-d018-4cc5-fbcf-55afe96d9e14}" description="3D dynamic finite-strain continuum muscle model of thesis Chapter 5 (u-p-J Q2-P1/Q1-P0, Yeoh base, Hill fibres, aponeuroses, implicit dynamics): prescribed end position and excitation in, end force, energies and probe accelerations out" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="continuum" guid="{82fa80f3-86cd-6498-3dd2-5c547647e5c9}" description="3D dynamic finite-strain continuum muscle model of thesis Chapter 5 (u-p-J Q2-P1/Q1-P0, Yeoh base, Hill fibres, aponeuroses, implicit dynamics): prescribed end position and excitation in, end force, energies and probe accelerations out" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="continuum" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -56,7 +56,7 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="mtu_length" valueReference="1" description="x position of the moving face of the bottom aponeurosis from the fixed face (the muscle length l; no tendon). Until the master sets it, the rest length of the chosen scale is used" causality="input" variability="continuous">
-      <Real unit="m" min="0.0" start="0.27"/>
+      <Real unit="m" min="1e-6" max="100.0" start="0.27"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="force" valueReference="10" description="F_x on the moving face (tension positive), inertia of the face nodes included" causality="output" variability="continuous" initial="calculated">
@@ -152,7 +152,7 @@
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="scale" valueReference="40" description="Geometric length scale s (Table 5.2 lengths times s)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" start="1.0"/>
+      <Real unit="1" min="0.001" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="alpha0" valueReference="41" description="Fibre angle to the aponeurosis alpha0 (15, 20, 25, 30 deg in Chapter 5)" causality="parameter" variability="fixed" initial="exact">
@@ -172,31 +172,31 @@
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="internal_step" valueReference="46" description="Largest internal time step; a communication step is split into equal steps no longer than this" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" start="0.01"/>
+      <Real unit="s" min="1e-6" max="1.0" start="0.01"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="tau_act" valueReference="47" description="Activation time constant (Chapter 5 gives none; 0.045 s = slow fibres)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" start="0.045"/>
+      <Real unit="s" min="0.0001" max="10.0" start="0.045"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="beta" valueReference="48" description="Deactivation/activation time-constant ratio" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="1.0" start="0.6"/>
+      <Real unit="1" min="0.001" max="1.0" start="0.6"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="density" valueReference="49" description="Tissue density" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m3" min="0.0" start="1060.0"/>
+      <Real unit="kg/m3" min="100.0" max="100000.0" start="1060.0"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="max_isometric_stress" valueReference="50" description="sigma0 of fibres and base materials" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" min="0.0" start="200000.0"/>
+      <Real unit="Pa" min="1000.0" max="10000000.0" start="200000.0"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="max_strain_rate" valueReference="51" description="edot0 of the fibre force-velocity relation" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" start="5.0"/>
+      <Real unit="1/s" min="0.01" max="1000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="bulk_modulus" valueReference="52" description="kappa of the volumetric energy" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" min="0.0" start="10000000.0"/>
+      <Real unit="Pa" min="100000.0" max="10000000000.0" start="10000000.0"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="rest_length" valueReference="60" description="Muscle length at rest, 0.27 s m" causality="calculatedParameter" variability="fixed" initial="calculated">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="mtu" guid="{5ba762c0-a159-95b8-78bb-5796c82b4169}" description="Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; Radau IIA integration with error control" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="mtu" guid="{f90875b8-c47f-924f-fa55-38d5a6eb61fe}" description="Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; Radau IIA integration with error control" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="mtu" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -56,7 +56,7 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="mtu_length" valueReference="1" description="Position of the moving end = MTU length (the muscle length without a tendon); interpolated with input derivatives up to order 2, or from the last three values without them" causality="input" variability="continuous">
-      <Real unit="m" min="0.0" max="100.0" start="0.0403"/>
+      <Real unit="m" min="1e-6" max="100.0" start="0.0403"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="force" valueReference="10" description="Tension at the moving end F_end (spec section 5; the tendon force with a tendon)" causality="output" variability="continuous" initial="calculated">
@@ -248,39 +248,39 @@
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="scale" valueReference="211" description="Geometric length scale s (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" start="1.0"/>
+      <Real unit="1" min="0.001" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="optimal_length" valueReference="212" description="Optimal length l0 at the root scale (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0" start="0.0403"/>
+      <Real unit="m" min="0.0001" max="10.0" start="0.0403"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="max_isometric_stress" valueReference="213" description="Maximum isometric stress sigma0 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" min="0.0" start="365833.6602451839"/>
+      <Real unit="Pa" min="1000.0" max="10000000.0" start="365833.6602451839"/>
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable name="density" valueReference="214" description="Muscle density rho (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m3" min="0.0" start="1060.0"/>
+      <Real unit="kg/m3" min="100.0" max="100000.0" start="1060.0"/>
     </ScalarVariable>
     <!-- index 54 -->
     <ScalarVariable name="aspect_ratio" valueReference="215" description="Aspect ratio l0 / diameter (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" start="9.7687138541293"/>
+      <Real unit="1" min="0.1" max="10000.0" start="9.7687138541293"/>
     </ScalarVariable>
     <!-- index 55 -->
     <ScalarVariable name="max_strain_rate" valueReference="216" description="Maximum strain rate edot0 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0.0" start="5.0"/>
+      <Real unit="1/s" min="0.01" max="1000.0" start="5.0"/>
     </ScalarVariable>
     <!-- index 56 -->
     <ScalarVariable name="tau_act" valueReference="217" description="Activation time constant tau_act (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" start="0.033"/>
+      <Real unit="s" min="0.0001" max="10.0" start="0.033"/>
     </ScalarVariable>
     <!-- index 57 -->
     <ScalarVariable name="beta" valueReference="218" description="Deactivation ratio beta in (0, 1]" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" max="1.0" start="0.6"/>
+      <Real unit="1" min="0.001" max="1.0" start="0.6"/>
     </ScalarVariable>
     <!-- index 58 -->
     <ScalarVariable name="damping" valueReference="219" description="Non-dimensional parallel damping d" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" start="0.0"/>
+      <Real unit="1" min="0.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 59 -->
     <ScalarVariable name="tendon" valueReference="220" description="Series tendon (spec section 6; needs n_masses &gt;= 1)" causality="parameter" variability="fixed" initial="exact">
@@ -288,11 +288,11 @@
     </ScalarVariable>
     <!-- index 60 -->
     <ScalarVariable name="tendon_slack_length" valueReference="221" description="Tendon slack length at the root scale (&gt; 0; scales with s)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0" start="0.02"/>
+      <Real unit="m" min="0.0001" max="10.0" start="0.02"/>
     </ScalarVariable>
     <!-- index 61 -->
     <ScalarVariable name="tendon_stiffness_factor" valueReference="222" description="Tendon stiffness factor k_t (&gt; 0; scales the strain axis)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0" start="1.0"/>
+      <Real unit="1" min="0.001" max="1000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 62 -->
     <ScalarVariable name="history_effects" valueReference="223" description="History-dependent force enhancement and depression (spec section 7; massless model only)" causality="parameter" variability="fixed" initial="exact">
@@ -300,7 +300,7 @@
     </ScalarVariable>
     <!-- index 63 -->
     <ScalarVariable name="added_mass" valueReference="224" description="Added mass (Chapter 4), absolute" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0.0" start="0.0"/>
+      <Real unit="kg" min="0.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 64 -->
     <ScalarVariable name="added_mass_index" valueReference="225" description="Point mass carrying lumped added mass, 1-based from the fixed end (9 of 16 = 56 %)" causality="parameter" variability="fixed" initial="exact">

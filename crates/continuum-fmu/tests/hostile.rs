@@ -185,3 +185,42 @@ fn declared_bounds_are_truthful() {
     );
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
+
+/// The random-call fuzzer (fmi2-testkit::hostile::Fuzz) on the smallest mesh: hostile values
+/// for every variable, extreme steps, forged state buffers, two threads with their own
+/// instances. `refinement` and `element_order` stay at the smallest mesh (a finer one takes
+/// minutes to build, which is not a hang but not what this checks). The test command runs
+/// 600 calls; `FUZZ_CALLS=5000 cargo test --release -p continuum-fmu --test hostile fuzz --
+/// --nocapture` is the on-demand run (it prints the counts).
+#[test]
+fn fuzz_random_calls() {
+    let fuzz = hostile::Fuzz {
+        fmu: fmu(),
+        fresh: &|| {
+            let s = fresh();
+            assert_eq!(s.set_debug_logging(false, &[]), OK);
+            s
+        },
+        prepare: &|_, _| {},
+        nan_allowed: &|_, _| false,
+        steps: &[1e-3, 5e-3, 1e-2, 1e-2, 2e-2],
+        strings: &[
+            "backward_euler",
+            "newmark",
+            "bdf2",
+            "quasi_static",
+            "rk4",
+            "",
+        ],
+        limit: LIMIT,
+        never_set: &["refinement", "element_order"],
+    };
+    let n = hostile::fuzz_calls(600);
+    let c = fuzz.run_concurrently(0xc0_4717, n, 2);
+    eprintln!("continuum fuzz: {c}");
+    assert_eq!(c.calls, n);
+    assert_eq!(c.status[4], 0, "fatal: {c}");
+    assert_eq!(c.ok_non_finite, 0, "{c}");
+    assert_eq!(c.error_without_reason, 0, "{c}");
+    assert!(c.steps_ok > 0, "no successful step: {c}");
+}

@@ -204,12 +204,20 @@ pub const MAX_STEP: f64 = 3600.0;
 /// returns fmi2Discard before the model changes (checked by the glue).
 pub const MIN_STEP: f64 = 1e-9;
 
-/// Most integrator step attempts (accepted and rejected) one `fmi2DoStep` may take
-/// ([`muscle::integrate::Tolerances::max_steps`]). Past it the step returns fmi2Discard with
-/// the model restored to the start of the step. Far above what smooth inputs need (a 1 s
-/// communication step of the Chapter 4 condition takes about 1 300), it bounds the work of a
-/// step whatever the inputs.
+/// Most integrator step attempts (accepted and rejected) one `fmi2DoStep` may take with at
+/// most 16 point masses ([`muscle::integrate::Tolerances::max_steps`]); with more masses the
+/// budget is scaled by `16 / n_masses` (the cost of a step grows about linearly with N), so
+/// the work of one call stays about the same: see [`step_budget`]. Past it the step returns
+/// fmi2Discard with the model restored to the start of the step. Far above what smooth
+/// inputs need (a 1 s communication step of the Chapter 4 condition takes about 1 300), it
+/// bounds the work of a step whatever the inputs.
 pub const MAX_STEPS_PER_DO_STEP: u64 = 10_000;
+
+/// The step budget of one `fmi2DoStep` for `n_masses` point masses:
+/// `MAX_STEPS_PER_DO_STEP * 16 / max(16, N)` (625 at N = 256).
+pub fn step_budget(n_masses: usize) -> u64 {
+    MAX_STEPS_PER_DO_STEP * 16 / (n_masses.max(16) as u64)
+}
 
 /// The preset whose values are the declared start values.
 pub const DEFAULT_PRESET: &str = "rat_plantaris";
@@ -396,11 +404,11 @@ impl MtuFmu {
             Some(t) => Tolerances {
                 rtol: t,
                 atol: t,
-                max_steps: MAX_STEPS_PER_DO_STEP,
+                max_steps: step_budget(params.n_masses),
                 ..Default::default()
             },
             None => Tolerances {
-                max_steps: MAX_STEPS_PER_DO_STEP,
+                max_steps: step_budget(params.n_masses),
                 ..Default::default()
             },
         };
@@ -1178,7 +1186,7 @@ impl Model for MtuFmu {
                 atol: r.f64().map_err(state_err)?,
                 h_max: r.f64().map_err(state_err)?,
                 h_init: r.f64().map_err(state_err)?,
-                max_steps: MAX_STEPS_PER_DO_STEP,
+                max_steps: step_budget(params.n_masses),
             };
             let snap = r.bytes().map_err(state_err)?;
             let cfg = Config {

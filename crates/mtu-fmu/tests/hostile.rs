@@ -187,3 +187,65 @@ fn huge_values_are_reported_in_exponent_notation() {
     }
     assert!(hostile::longest_digit_run(&log) < 20, "{log}");
 }
+
+/// The per-call wall-clock limit: 10 s for an optimised binary; 60 s for the unoptimised
+/// debug `.so` the test command builds (about ten times slower per integrator step).
+fn call_limit() -> Duration {
+    if so_path().to_string_lossy().contains("/release/") {
+        Duration::from_secs(10)
+    } else {
+        Duration::from_secs(60)
+    }
+}
+
+fn set_int(s: &Slave, r: u32, v: i32) -> i32 {
+    // SAFETY: live component, one value reference, one value.
+    unsafe { (s.fmu.fmi2SetInteger)(s.c, &r, 1, &v) }
+}
+
+/// The random-call fuzzer (fmi2-testkit::hostile::Fuzz): hostile values for every variable,
+/// extreme steps, forged state buffers, two threads with their own instances. The test
+/// command runs 3 000 calls; `FUZZ_CALLS=100000 cargo test --release -p mtu-fmu --test
+/// hostile fuzz -- --nocapture` is the on-demand run (it prints the counts).
+#[test]
+fn fuzz_random_calls() {
+    let fuzz = hostile::Fuzz {
+        fmu: fmu(),
+        fresh: &fresh,
+        // most instances small (fast); the fuzzer may still set n_masses itself
+        prepare: &|s, rng| {
+            let _ = set_int(s, vr::N_MASSES, *rng.pick(&[0, 1, 2, 4, 16]));
+        },
+        // documented: the metabolic outputs are NaN when metabolics = false
+        nan_allowed: &|s, v| {
+            v.vr >= vr::METABOLIC_BASE
+                && v.vr < vr::METABOLIC_BASE + 60
+                && s.get_boolean(&[vr::METABOLICS]).1 == [0]
+        },
+        steps: &[1e-3, 1e-3, 2e-3, 1e-2, 0.1, 1.0],
+        strings: &[
+            "rat_plantaris",
+            "fibre_bundle_slow",
+            "fibre_bundle_fast",
+            "",
+            "../x",
+            "thesis.toml",
+            "fast",
+            "slow",
+            "/etc/passwd",
+        ],
+        limit: call_limit(),
+        never_set: &[],
+    };
+    let n = hostile::fuzz_calls(3000);
+    let c = fuzz.run_concurrently(0x0a17_c0de, n, 2);
+    eprintln!("mtu fuzz: {c}");
+    assert_eq!(c.calls, n);
+    assert_eq!(c.status[4], 0, "fatal: {c}");
+    assert_eq!(c.ok_non_finite, 0, "{c}");
+    assert_eq!(c.error_without_reason, 0, "{c}");
+    assert!(
+        c.steps_ok > n / 50,
+        "too few successful steps to mean anything: {c}"
+    );
+}

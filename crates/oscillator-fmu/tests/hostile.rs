@@ -149,3 +149,32 @@ fn huge_values_are_refused_in_exponent_notation() {
         assert!(hostile::longest_digit_run(&log) < 20, "{log}");
     }
 }
+
+/// The random-call fuzzer (fmi2-testkit::hostile::Fuzz): hostile values for every variable,
+/// extreme steps, forged state buffers, two threads with their own instances. The test
+/// command runs 4 000 calls; `FUZZ_CALLS=100000 cargo test --release -p oscillator-fmu
+/// --test hostile fuzz -- --nocapture` is the on-demand run (it prints the counts).
+#[test]
+fn fuzz_random_calls() {
+    let fuzz = hostile::Fuzz {
+        fmu: fmu(),
+        fresh: &fresh,
+        prepare: &|_, _| {},
+        nan_allowed: &|_, _| false,
+        steps: &[1e-3, 1e-3, 1e-2, 0.1, 1.0],
+        strings: &[],
+        limit: LIMIT,
+        never_set: &[],
+    };
+    let n = hostile::fuzz_calls(4000);
+    let c = fuzz.run_concurrently(0x05c1_11a7, n, 2);
+    eprintln!("oscillator fuzz: {c}");
+    assert_eq!(c.calls, n);
+    assert_eq!(c.status[4], 0, "fatal: {c}");
+    assert_eq!(c.ok_non_finite, 0, "{c}");
+    assert_eq!(c.error_without_reason, 0, "{c}");
+    assert!(
+        c.steps_ok > n / 50,
+        "too few successful steps to mean anything: {c}"
+    );
+}
