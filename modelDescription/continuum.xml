@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="continuum" guid="{82fa80f3-86cd-6498-3dd2-5c547647e5c9}" description="3D dynamic finite-strain continuum muscle model of thesis Chapter 5 (u-p-J Q2-P1/Q1-P0, Yeoh base, Hill fibres, aponeuroses, implicit dynamics): prescribed end position and excitation in, end force, energies and probe accelerations out" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="continuum" guid="{3fd617f9-2c10-1e39-672c-60a839b72ac8}" description="3D dynamic finite-strain continuum muscle model of thesis Chapter 5 (u-p-J Q2-P1/Q1-P0, Yeoh base, Hill fibres, aponeuroses, implicit dynamics): prescribed end position and excitation in, end force, energies and probe accelerations out" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="continuum" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -56,7 +56,7 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="mtu_length" valueReference="1" description="x position of the moving face of the bottom aponeurosis from the fixed face (the muscle length l; no tendon). Until the master sets it, the rest length of the chosen scale is used" causality="input" variability="continuous">
-      <Real unit="m" min="1e-6" max="100.0" start="0.27"/>
+      <Real unit="m" min="0.0" max="100.0" start="0.27"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="force" valueReference="10" description="F_x on the moving face (tension positive), inertia of the face nodes included" causality="output" variability="continuous" initial="calculated">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="mtu" guid="{f90875b8-c47f-924f-fa55-38d5a6eb61fe}" description="Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; Radau IIA integration with error control" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="mtu" guid="{6cee39f6-268d-da6e-3b4a-9ff7d3b8bda7}" description="Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; Radau IIA integration with error control" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="mtu" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -56,7 +56,7 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="mtu_length" valueReference="1" description="Position of the moving end = MTU length (the muscle length without a tendon); interpolated with input derivatives up to order 2, or from the last three values without them" causality="input" variability="continuous">
-      <Real unit="m" min="1e-6" max="100.0" start="0.0403"/>
+      <Real unit="m" min="0.0" max="100.0" start="0.0403"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="force" valueReference="10" description="Tension at the moving end F_end (spec section 5; the tendon force with a tendon)" causality="output" variability="continuous" initial="calculated">

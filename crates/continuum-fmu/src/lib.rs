@@ -551,7 +551,7 @@ impl Model for ContinuumFmu {
         vec![
             Variable::real(EXCITATION, "excitation").input().start(0.0).unit("1").min(0.0).max(1.0)
                 .description("Neural excitation (held over the communication step)"),
-            Variable::real(MTU_LENGTH, "mtu_length").input().start(g.muscle_length()).unit("m").min(1e-6).max(100.0)
+            Variable::real(MTU_LENGTH, "mtu_length").input().start(g.muscle_length()).unit("m").min(0.0).max(100.0)
                 .description("x position of the moving face of the bottom aponeurosis from the fixed face (the muscle length l; no tendon). Until the master sets it, the rest length of the chosen scale is used"),
             out(FORCE, "force", "N", "F_x on the moving face (tension positive), inertia of the face nodes included"),
             out(MUSCLE_LENGTH, "muscle_length", "m", "Muscle length l (fixed face to moving face in x)"),

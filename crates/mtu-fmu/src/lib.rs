@@ -750,7 +750,7 @@ impl Model for MtuFmu {
         let mut v = vec![
             Variable::real(EXCITATION, "excitation").input().start(0.0).unit("1").min(0.0).max(1.0)
                 .description("Neural excitation u in [0, 1], held constant over a step (a change restarts the integrator)"),
-            Variable::real(MTU_LENGTH, "mtu_length").input().start(d.l0).unit("m").min(1e-6).max(100.0)
+            Variable::real(MTU_LENGTH, "mtu_length").input().start(d.l0).unit("m").min(0.0).max(100.0)
                 .description("Position of the moving end = MTU length (the muscle length without a tendon); interpolated with input derivatives up to order 2, or from the last three values without them"),
             out(FORCE, "force", "N", "Tension at the moving end F_end (spec section 5; the tendon force with a tendon)"),
             out(MUSCLE_LENGTH, "muscle_length", "m", "Length of the muscle belly (position of mass N, sum of the segments)"),

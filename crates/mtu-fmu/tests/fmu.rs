@@ -798,7 +798,7 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
         (
             "negative position",
             |s| s.set_real(&[vr::MTU_LENGTH], &[-0.01]),
-            "outside [1e-6, 100]",
+            "outside [0, 100]",
         ),
         (
             "inf position derivative",

@@ -249,3 +249,51 @@ fn fuzz_random_calls() {
         "too few successful steps to mean anything: {c}"
     );
 }
+
+fn set_str(s: &Slave, r: u32, v: &str) -> i32 {
+    let c = std::ffi::CString::new(v).expect("string");
+    let p = c.as_ptr();
+    // SAFETY: live component, one value reference, one NUL-terminated string.
+    unsafe { (s.fmu.fmi2SetString)(s.c, &r, 1, &p) }
+}
+
+/// A master that does not pass the connected initial value (the oscillator's 0.02 m) leaves
+/// `mtu_length` at its start value 0.0403 m through initialization and sets 0.02 m at the
+/// first step. That jump, with a single previous sample, used to be extrapolated at the
+/// secant slope to a negative length a few steps later ("mtu_length extrapolated ... to
+/// -0.0033 m" at t = 0.023 s). The first step now restarts the input track at the new value
+/// with a logged warning (fmi2Warning), and the run continues.
+#[test]
+fn first_step_input_jump_restarts_with_a_warning() {
+    let s = fresh();
+    assert_eq!(set_str(&s, vr::PRESET, "fibre_bundle_fast"), OK);
+    assert_eq!(set_int(&s, vr::N_MASSES, 0), OK);
+    assert_eq!(s.set_real(&[vr::EXCITATION], &[1.0]), OK);
+    assert_eq!(
+        (s.setup(0.0, None), s.enter_init(), s.exit_init()),
+        (OK, OK, OK)
+    );
+    assert_eq!(s.set_debug_logging(true, &[]), OK);
+    let (_, l) = s.get_real(&[vr::MTU_LENGTH]);
+    assert_eq!(l[0], 0.0403, "the declared start value (rat plantaris l0)");
+    let mut t = 0.0;
+    for k in 0..100 {
+        assert_eq!(s.set_real(&[vr::MTU_LENGTH], &[0.02]), OK);
+        let st = s.do_step(t, 1e-3);
+        let logs = s.take_logs();
+        if k == 0 {
+            assert_eq!(st, fmi2_testkit::WARNING, "{logs:?}");
+            assert!(
+                logs.iter()
+                    .any(|r| r.message.contains("restarts from 0.02 m")),
+                "{logs:?}"
+            );
+        } else {
+            assert_eq!(st, OK, "step {k} at t = {t}: {logs:?}");
+        }
+        t += 1e-3;
+    }
+    let (_, y) = s.get_real(&[vr::MUSCLE_LENGTH, vr::FORCE]);
+    assert!((y[0] - 0.02).abs() < 1e-9, "{y:?}");
+    assert!(y[1] > 0.0 && y[1].is_finite(), "{y:?}");
+}
