@@ -23,6 +23,12 @@ step "cargo test (workspace)"
 cargo test --workspace
 
 if [ -f tests/python/requirements.txt ]; then
+  # ecospy (the Ecos engine, tests/python/test_ssp_masters.py) needs Debian's libtbb12.
+  if ! dpkg -s libtbb12 >/dev/null 2>&1; then
+    step "apt-get install libtbb12 (for ecospy)"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libtbb12 >/dev/null
+  fi
   step "Python validation (fmpy & co.) in .venv"
   if [ ! -x .venv/bin/python ]; then
     python3 -m venv .venv

@@ -202,7 +202,7 @@ def test_exact_input_derivatives_through_fmu2slave_give_the_same_work_loop(tmp_p
     use): the Chapter 4 loop with the exact first and second derivatives of the sinusoid
     against the same loop with values only (the FMU's three-point parabola). The
     interpolation differs by O(h^3) per step (and the parabola needs three points to start),
-    so they agree to 1e-4 in work and 1e-3 in force (measured 1.1e-5 and 1.6e-4), not to
+    so they agree to 1e-4 in work and 1e-3 in force (measured 8.1e-6 and 2.0e-4), not to
     rounding; a derivative for the zero-order-hold excitation is refused with our message."""
     from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
@@ -222,7 +222,11 @@ def test_exact_input_derivatives_through_fmu2slave_give_the_same_work_loop(tmp_p
         s.freeInstance()
     values_only, exact = runs
     work_rel = abs(exact[-1, 1] / values_only[-1, 1] - 1.0)
-    force_rel = max_rel_diff(exact[:, 0], values_only[:, 0])
+    # The master sets mtu_length first at the first step (no initial value in
+    # initialization mode): the FMU restarts there (docs/fmi.md), and over the first two steps
+    # the values-only track has fewer than three points (no curvature) while the exact run has
+    # it, so the force is compared from the third step on.
+    force_rel = max_rel_diff(exact[2:, 0], values_only[2:, 0])
     print(f"\nvalues only vs exact derivatives: work {work_rel:.2e}, force {force_rel:.2e}")
     assert work_rel < 1e-4 and force_rel < 1e-3, (work_rel, force_rel)
     assert work_rel > 0.0  # a different input path, not the same numbers

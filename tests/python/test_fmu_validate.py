@@ -117,7 +117,7 @@ def test_fmpy_logger_receives_formatted_messages():
         )
     errors = [m for m in messages if m[0] >= 3]
     assert errors, messages
-    assert any("outside [0, inf]" in m[2] for m in errors), errors
+    assert any("outside [1e-9, 1e6]" in m[2] for m in errors), errors
     assert all("%s" not in m[2] for m in messages)
 
 
