@@ -35,6 +35,17 @@ fn fmu() -> &'static Fmu {
     FMU.get_or_init(|| Fmu::load(&so_path()).expect("load the continuum FMU binary"))
 }
 
+/// The per-call wall-clock limit of the fuzzer: 10 s for an optimised binary; 120 s for the
+/// unoptimised debug `.so` (faer without optimisation is about ten times slower: building the
+/// Q2 mesh's initial equilibrium alone takes seconds).
+fn call_limit() -> Duration {
+    if so_path().to_string_lossy().contains("/release/") {
+        LIMIT
+    } else {
+        Duration::from_secs(120)
+    }
+}
+
 fn set_int(s: &Slave, r: u32, v: i32) -> i32 {
     // SAFETY: valid component, one value reference and one value.
     unsafe { (s.fmu.fmi2SetInteger)(s.c, &r, 1, &v) }

@@ -640,6 +640,9 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 
 macro_rules! getter {
     ($(#[$doc:meta])* $fn:ident, $fname:literal, $ty:ty, $vt:expr, |$m:ident, $vr:ident| $get:expr) => {
+        getter!($(#[$doc])* $fn, $fname, $ty, $vt, |$m, $vr| $get, |_t, _m, _r, _x| Ok(()));
+    };
+    ($(#[$doc:meta])* $fn:ident, $fname:literal, $ty:ty, $vt:expr, |$m:ident, $vr:ident| $get:expr, $post:expr) => {
         $(#[$doc])*
         ///
         /// # Safety
@@ -661,7 +664,13 @@ macro_rules! getter {
                         }
                         let $m = &mut inst.model;
                         match $get {
-                            Ok(x) => out[i] = x,
+                            Ok(x) => {
+                                let post: fn(&VarTable, &M, u32, $ty) -> Result<(), String> = $post;
+                                if let Err(msg) = post(&inst.table, &inst.model, $vr, x) {
+                                    return inst.fail(F, &msg);
+                                }
+                                out[i] = x
+                            }
                             Err(e) => return model_status(&inst.logger, F, Status::Ok, Err(e)),
                         }
                     }
@@ -673,8 +682,22 @@ macro_rules! getter {
 }
 
 getter!(
-    /// `fmi2GetReal`.
-    get_real, "fmi2GetReal", fmi2Real, VarType::Real, |m, vr| m.get_real(vr)
+    /// `fmi2GetReal`. A non-finite value of an output (unless the model documents it as not
+    /// computed, [`Model::output_not_computed`]) is never returned with fmi2OK: the call fails
+    /// with a logged reason.
+    get_real, "fmi2GetReal", fmi2Real, VarType::Real, |m, vr| m.get_real(vr),
+    |table, m, vr, x| {
+        if x.is_finite() || m.output_not_computed(vr) {
+            return Ok(());
+        }
+        match table.get(vr) {
+            Some(v) if v.causality == Causality::Output => Err(format!(
+                "output '{}' (vr {vr}) is {x}; the model state does not define it (restore a saved FMU state or reset)",
+                v.name
+            )),
+            _ => Ok(()),
+        }
+    }
 );
 getter!(
     /// `fmi2GetInteger`.
@@ -1361,7 +1384,11 @@ pub unsafe fn do_step<M: Model>(
             match status {
                 Status::Ok | Status::Warning => {
                     inst.time = t + h;
-                    if let Some(why) = non_finite_output(&inst.table, &mut inst.model) {
+                    let scan = !inst.model.outputs_checked_by_model();
+                    if let Some(why) = scan
+                        .then(|| non_finite_output(&inst.table, &mut inst.model))
+                        .flatten()
+                    {
                         inst.phase = Phase::Error;
                         return inst.fail(
                             F,

@@ -237,6 +237,14 @@ pub trait Model: Clone + 'static {
     fn output_not_computed(&self, _vr: u32) -> bool {
         false
     }
+
+    /// True when the model checks its outputs after each step itself (returning
+    /// `Discard`/`Error` when one would not be finite), so that the glue need not read every
+    /// output after every step (outputs computed only on demand would then all be computed).
+    /// `fmi2GetReal` still refuses a non-finite output value with fmi2Error.
+    fn outputs_checked_by_model(&self) -> bool {
+        false
+    }
     /// Writes a Real variable (already checked: settable now, finite, within [min, max]).
     fn set_real(&mut self, vr: u32, value: f64, ctx: &mut Context) -> ModelResult;
 

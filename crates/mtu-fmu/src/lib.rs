@@ -322,6 +322,8 @@ pub struct MtuFmu {
     config: Option<Config>,
     sim: Option<Simulation>,
     cache: Cache,
+    /// Buffer of the start-of-step snapshot (reused; not part of the FMU state).
+    step_snapshot: Vec<u8>,
 }
 
 fn lib_err(e: muscle::Error) -> ModelError {
@@ -358,6 +360,7 @@ impl MtuFmu {
             config: None,
             sim: None,
             cache: Cache::default(),
+            step_snapshot: Vec::new(),
         }
     }
 
@@ -537,19 +540,43 @@ impl MtuFmu {
         if self.sim.is_none() {
             return Err(ModelError::error("the model is not initialized"));
         }
-        let saved = (self.sim.clone(), self.input.clone());
+        // The start-of-step state: the library's snapshot into a reused buffer (a few
+        // hundred bytes; cloning the simulation would copy its matrices every step).
+        let mut snap = std::mem::take(&mut self.step_snapshot);
+        snap.clear();
+        if let Some(sim) = &self.sim {
+            sim.write_state(&mut snap);
+        }
+        let saved_input = self.input.clone();
         self.cache = Cache::default();
-        match self.try_step(t, h, ctx) {
+        let r = self.try_step(t, h, ctx);
+        let out = match r {
             Ok(()) => Ok(()),
             Err(e) => {
-                (self.sim, self.input) = saved;
+                // a first-step restart may have replaced the simulation: rebuild it from the
+                // configuration, then restore the snapshot
+                if let (Some(cfg), Some(sim)) = (&self.config, &mut self.sim) {
+                    if sim.read_state(&snap).is_err() {
+                        let mut fresh =
+                            cfg.build(t, 0.0, Motion::Constant(cfg.params.derived().l0), 0.0)?;
+                        fresh.read_state(&snap).map_err(|e2| {
+                            ModelError::Fatal(format!(
+                                "restoring the start of the step failed: {e2}"
+                            ))
+                        })?;
+                        *sim = fresh;
+                    }
+                }
+                self.input = saved_input;
                 self.cache = Cache::default();
                 Err(ModelError::Discard(format!(
                     "{e}; the model is left at t = {} (a smaller step, or restoring a saved FMU state, may help)",
                     fmt_num(t)
                 )))
             }
-        }
+        };
+        self.step_snapshot = snap;
+        out
     }
 
     /// The first-step input jump (see `docs/fmi.md`): a master that does not pass the
@@ -641,6 +668,8 @@ impl MtuFmu {
                 fmt_num(t + h)
             ));
         }
+        // the outputs at t + h, for the master's reads
+        self.cache.obs = Some(o);
         Ok(())
     }
 
@@ -885,6 +914,13 @@ impl Model for MtuFmu {
 
     fn do_step(&mut self, t: f64, h: f64, ctx: &mut Context) -> ModelResult {
         self.step(t, h, ctx)
+    }
+
+    fn outputs_checked_by_model(&self) -> bool {
+        // try_step checks the observation (force, lengths, energies); the probe and
+        // metabolic outputs are computed only when read, and fmi2GetReal refuses a
+        // non-finite one
+        true
     }
 
     fn output_not_computed(&self, r: u32) -> bool {

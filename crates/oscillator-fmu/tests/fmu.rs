@@ -518,7 +518,7 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
         (
             "zero mass",
             |s| s.set_real(&[vr::MASS], &[0.0]),
-            "the mass must be > 0",
+            "outside [1e-9, 1e6]",
         ),
         (
             "wrong type",
@@ -539,13 +539,10 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
     assert_eq!(s.setup(0.0, None), OK);
     assert_eq!(s.enter_init(), OK);
     assert_eq!(s.exit_init(), OK);
-    // mass = 0 before initialization is caught at exit_init
+    // mass = 0 before initialization is refused when set (declared min 1e-9 kg)
     let s = new_slave("zero");
-    assert_eq!(s.set_real(&[vr::MASS], &[0.0]), OK);
-    assert_eq!(s.setup(0.0, None), OK);
-    assert_eq!(s.enter_init(), OK);
-    assert_eq!(s.exit_init(), ERROR);
-    assert!(errors(&s.take_logs()).contains("the mass must be > 0"));
+    assert_eq!(s.set_real(&[vr::MASS], &[0.0]), ERROR);
+    assert!(errors(&s.take_logs()).contains("'mass' (vr 10) is outside [1e-9, 1e6]"));
     // stop time
     let s = new_slave("stop");
     assert_eq!(s.setup(0.0, Some(0.01)), OK);
