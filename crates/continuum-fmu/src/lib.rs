@@ -418,7 +418,7 @@ impl ContinuumFmu {
     fn step(&mut self, t: f64, h: f64) -> ModelResult {
         let dt_max = self.params.internal_step;
         let steps = ((h / dt_max) - 1e-9).ceil().max(1.0);
-        if !(steps <= MAX_INTERNAL_STEPS as f64) {
+        if steps.is_nan() || steps > MAX_INTERNAL_STEPS as f64 {
             // Checked before anything changes: the model is still at t.
             return Err(ModelError::Discard(format!(
                 "a communication step of {} s needs {} internal steps of at most internal_step = {} s; one fmi2DoStep takes at most {MAX_INTERNAL_STEPS} (use a smaller communication step or a larger internal_step)",

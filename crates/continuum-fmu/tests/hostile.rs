@@ -223,7 +223,7 @@ fn fuzz_random_calls() {
             "rk4",
             "",
         ],
-        limit: LIMIT,
+        limit: call_limit(),
         never_set: &["refinement", "element_order"],
     };
     let n = hostile::fuzz_calls(600);

@@ -47,11 +47,11 @@
 //! Every Real parameter and input declares the range it accepts (`min`/`max` in the model
 //! description; subnormal values are refused by the glue). The parameters in use
 //! ([`Oscillator::effective`]) are checked again at `fmi2ExitInitializationMode`, after a
-//! tunable change and after `fmi2DeSerializeFMUstate`: mass > 0, stiffness and damping
-//! >= 0, all finite and normal. A communication step must lie in
-//! [[`MIN_STEP`], [`MAX_STEP`]] s (else `fmi2Discard`, the model unchanged); one step
-//! costs one 5x5 matrix exponential (at most [`expm::MAX_SQUARINGS`] products) and a step
-//! whose result would not be finite is discarded with the state left at the start of the step.
+//! tunable change and after `fmi2DeSerializeFMUstate`: mass positive, stiffness and
+//! damping non-negative, all finite and normal. A communication step must lie between
+//! [`MIN_STEP`] and [`MAX_STEP`] (else `fmi2Discard`, the model unchanged); one step costs
+//! one 5x5 matrix exponential (at most [`expm::MAX_SQUARINGS`] products) and a step whose
+//! result would not be finite is discarded with the state left at the start of the step.
 
 pub mod expm;
 
