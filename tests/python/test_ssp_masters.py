@@ -14,7 +14,10 @@ Chapter 3 control condition (root fast fibre bundle N = 0 driving the Table 2.3 
 P* of every cycle must agree with the Rust master's within 0.1 %.
 """
 
+import json
 import shutil
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -70,26 +73,46 @@ def test_the_ssp_has_one_parameter_set_and_consistent_start_values():
     assert float(mtu["mtu_length"]) == float(osc["initial_position"]) == 0.02
 
 
-def test_ecos_runs_the_ssp_with_its_parameter_set(master):
-    from ecospy import EcosSimulation
+# Ecos runs in a child process: its bundled native libraries and libcosimpy's cannot share
+# one process (loading libcosim after ecospy crashes it), and the suite loads both.
+ECOS_RUN = r"""
+import json, sys
+from ecospy import EcosSimulation
+ssp, h, parameter_set = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+u = json.loads(sys.stdin.read())
+out = {}
+with EcosSimulation(step_size=h, ssp_path=ssp) as sim:
+    out["init"] = bool(sim.init(parameter_set=parameter_set))
+    out["n_masses"] = sim.get_integer("mtu::n_masses")
+    out["preset"] = sim.get_string("mtu::preset")
+    out["use_scaling"] = bool(sim.get_bool("osc::use_scaling"))
+    out["muscle_mass"] = sim.get_real("mtu::muscle_mass")
+    work = [0.0]
+    for uk in u:
+        sim.set_real("mtu::excitation", uk)
+        sim.step(1)
+        work.append(sim.get_real("mtu::work"))
+    out["work"] = work
+    out["time"] = sim.get_time()
+print("ECOS_RESULT " + json.dumps(out))
+"""
 
+
+def test_ecos_runs_the_ssp_with_its_parameter_set(master):
     p_master, mass = master
     t = grid()
-    u = excitation_on_grid(t)
-    work = [0.0]
-    with EcosSimulation(step_size=H, ssp_path=str(ssp_path())) as sim:
-        assert sim.init(parameter_set=PARAMETER_SET)
-        # the set reached both components
-        assert sim.get_integer("mtu::n_masses") == 0
-        assert sim.get_string("mtu::preset") == "fibre_bundle_fast"
-        assert sim.get_bool("osc::use_scaling")
-        assert sim.get_real("mtu::muscle_mass") == pytest.approx(mass, rel=1e-12)
-        for k in range(len(t) - 1):
-            sim.set_real("mtu::excitation", float(u[k]))
-            sim.step(1)
-            work.append(sim.get_real("mtu::work"))
-        assert sim.get_time() == pytest.approx(STOP, abs=1e-9)
-    p_ecos = cycle_p_star(t, np.array(work), mass)
+    u = [float(x) for x in excitation_on_grid(t)[:-1]]
+    run = subprocess.run([sys.executable, "-c", ECOS_RUN, str(ssp_path()), repr(H), PARAMETER_SET],
+                         input=json.dumps(u), capture_output=True, text=True, timeout=600)
+    lines = [ln for ln in run.stdout.splitlines() if ln.startswith("ECOS_RESULT ")]
+    assert run.returncode == 0 and lines, f"ecospy failed:\n{run.stdout[-2000:]}\n{run.stderr[-2000:]}"
+    r = json.loads(lines[-1][len("ECOS_RESULT "):])
+    assert r["init"]
+    # the set reached both components
+    assert r["n_masses"] == 0 and r["preset"] == "fibre_bundle_fast" and r["use_scaling"], r
+    assert r["muscle_mass"] == pytest.approx(mass, rel=1e-12)
+    assert r["time"] == pytest.approx(STOP, abs=1e-9)
+    p_ecos = cycle_p_star(t, np.array(r["work"]), mass)
     rel = np.abs(p_ecos / p_master - 1.0)
     print(f"\nP* per cycle (W/kg), Ecos: {p_ecos}\nmusclesim: {p_master}\nmax rel diff {rel.max():.2e}")
     assert rel.max() <= RTOL_P_STAR, (p_ecos, p_master)
