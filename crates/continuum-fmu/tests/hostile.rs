@@ -201,7 +201,8 @@ fn declared_bounds_are_truthful() {
 /// for every variable, extreme steps, forged state buffers, two threads with their own
 /// instances. `refinement` and `element_order` stay at the smallest mesh (a finer one takes
 /// minutes to build, which is not a hang but not what this checks). The test command runs
-/// 600 calls; `FUZZ_CALLS=5000 cargo test --release -p continuum-fmu --test hostile fuzz --
+/// 300 calls (about 3 min with the unoptimised debug binary, seconds optimised);
+/// `FUZZ_CALLS=5000 cargo test --release -p continuum-fmu --test hostile fuzz --
 /// --nocapture` is the on-demand run (it prints the counts).
 #[test]
 fn fuzz_random_calls() {
@@ -226,7 +227,7 @@ fn fuzz_random_calls() {
         limit: call_limit(),
         never_set: &["refinement", "element_order"],
     };
-    let n = hostile::fuzz_calls(600);
+    let n = hostile::fuzz_calls(300);
     let c = fuzz.run_concurrently(0xc0_4717, n, 2);
     eprintln!("continuum fuzz: {c}");
     assert_eq!(c.calls, n);
