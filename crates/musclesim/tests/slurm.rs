@@ -368,7 +368,7 @@ fn slurm_sweeps_match_local_runs_and_resume_after_a_cancelled_task() {
         "run",
         script,
         "--set",
-        "slow_end=400",
+        "slow_reps=300",
         "--jobs",
         "2",
         "--out",
@@ -380,7 +380,7 @@ fn slurm_sweeps_match_local_runs_and_resume_after_a_cancelled_task() {
         script,
         "--slurm",
         "--set",
-        "slow_end=400",
+        "slow_reps=300",
         "--store",
         s,
         "--max-parallel",
@@ -395,23 +395,29 @@ fn slurm_sweeps_match_local_runs_and_resume_after_a_cancelled_task() {
         .to_owned();
     let first = lines(&store.join("stages/1.tasks"));
     assert_eq!(first.len(), 4);
-    // Element 3 is the slow task (k = 8); cancel it while it runs.
+    // Element 3 is the slow task (k = 8, 300 runs of 100 s: tens of seconds); cancel it
+    // once its worker has begun (its `started` marker) and Slurm shows it running.
     let element = format!("{array}_3");
+    let marker = store.join(format!("tasks/{}.started", first[3]));
     cluster.wait_for(&format!("{element} to run"), limit, |c| {
-        c.cmd("squeue")
-            .args(["-h", "-r", "-t", "R", "-o", "%i"])
-            .output()
-            .map(|o| {
-                String::from_utf8_lossy(&o.stdout)
-                    .lines()
-                    .any(|l| l.trim() == element)
-            })
-            .unwrap_or(false)
+        marker.exists()
+            && c.cmd("squeue")
+                .args(["-h", "-r", "-t", "R", "-o", "%i"])
+                .output()
+                .map(|o| {
+                    String::from_utf8_lossy(&o.stdout)
+                        .lines()
+                        .any(|l| l.trim() == element)
+                })
+                .unwrap_or(false)
     });
-    std::thread::sleep(Duration::from_millis(500));
     let st = cluster.cmd("scancel").arg(&element).status().unwrap();
     assert!(st.success());
     let state = cluster.wait_job(&store, limit);
+    assert!(
+        !store.join(format!("tasks/{}.result", first[3])).exists(),
+        "the slow task finished before scancel took effect (a much faster machine?): raise slow_reps"
+    );
     assert!(state.starts_with("failed: 1 task(s)"), "{state}");
     let report = status(&cluster, &store);
     eprintln!("musclesim status after the cancel:\n{report}");
