@@ -160,7 +160,7 @@ fn batch_passes_reproduce_a_local_run_and_resume_only_what_is_missing() {
     assert!(job.contains("\ntime=00:07:00\n"), "{job}");
     let sbatch = std::fs::read_to_string(store.join("slurm/stage3.sbatch")).unwrap();
     assert!(sbatch.contains("#SBATCH --time=00:07:00\n"), "{sbatch}");
-    let (code, _, err) = musclesim(&["submit", "--resume", s, "--set", "slow_end=2"]);
+    let (code, _, err) = musclesim(&["submit", "--resume", s, "--set", "slow_reps=2"]);
     assert_eq!(code, 2, "clap usage error: {err}");
     run_stage(&store, 3);
     std::fs::remove_dir_all(store.join("out")).unwrap();
