@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="mtu" guid="{6cee39f6-268d-da6e-3b4a-9ff7d3b8bda7}" description="Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; Radau IIA integration with error control" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="mtu" guid="{bb9ef79c-0cdb-228d-687a-32cadc37d21c}" description="Mass-enhanced Hill-type muscle-tendon unit (Ross thesis, MODEL_SPEC sections 5-8) with a prescribed MTU length: N point masses and Hill segments, optional series tendon and history element, energy bookkeeping and six metabolic cost models; error-controlled integration (parameter integrator: auto, radau5, rodas4, dopri5)" author="muscle-mass project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-slave 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="mtu" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -243,106 +243,110 @@
       <String start="fast"/>
     </ScalarVariable>
     <!-- index 49 -->
+    <ScalarVariable name="integrator" valueReference="203" description="Integration method: auto (the default; under the prescribed MTU length it is Radau IIA), radau5 (Radau IIA, the reference), rodas4 (Rosenbrock RODAS4, one LU per step) or dopri5 (explicit Dormand-Prince 5(4), for the massless model only: it crawls on a stiff chain)" causality="parameter" variability="fixed" initial="exact">
+      <String start="auto"/>
+    </ScalarVariable>
+    <!-- index 50 -->
     <ScalarVariable name="n_masses" valueReference="210" description="Number of point masses N; 0 = massless root model" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="256" start="16"/>
     </ScalarVariable>
-    <!-- index 50 -->
+    <!-- index 51 -->
     <ScalarVariable name="scale" valueReference="211" description="Geometric length scale s (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="1000.0" start="1.0"/>
     </ScalarVariable>
-    <!-- index 51 -->
+    <!-- index 52 -->
     <ScalarVariable name="optimal_length" valueReference="212" description="Optimal length l0 at the root scale (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="10.0" start="0.0403"/>
     </ScalarVariable>
-    <!-- index 52 -->
+    <!-- index 53 -->
     <ScalarVariable name="max_isometric_stress" valueReference="213" description="Maximum isometric stress sigma0 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="1000.0" max="10000000.0" start="365833.6602451839"/>
     </ScalarVariable>
-    <!-- index 53 -->
+    <!-- index 54 -->
     <ScalarVariable name="density" valueReference="214" description="Muscle density rho (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg/m3" min="100.0" max="100000.0" start="1060.0"/>
     </ScalarVariable>
-    <!-- index 54 -->
+    <!-- index 55 -->
     <ScalarVariable name="aspect_ratio" valueReference="215" description="Aspect ratio l0 / diameter (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.1" max="10000.0" start="9.7687138541293"/>
     </ScalarVariable>
-    <!-- index 55 -->
+    <!-- index 56 -->
     <ScalarVariable name="max_strain_rate" valueReference="216" description="Maximum strain rate edot0 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0.01" max="1000.0" start="5.0"/>
     </ScalarVariable>
-    <!-- index 56 -->
+    <!-- index 57 -->
     <ScalarVariable name="tau_act" valueReference="217" description="Activation time constant tau_act (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0001" max="10.0" start="0.033"/>
     </ScalarVariable>
-    <!-- index 57 -->
+    <!-- index 58 -->
     <ScalarVariable name="beta" valueReference="218" description="Deactivation ratio beta in (0, 1]" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="1.0" start="0.6"/>
     </ScalarVariable>
-    <!-- index 58 -->
+    <!-- index 59 -->
     <ScalarVariable name="damping" valueReference="219" description="Non-dimensional parallel damping d" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
-    <!-- index 59 -->
+    <!-- index 60 -->
     <ScalarVariable name="tendon" valueReference="220" description="Series tendon (spec section 6; needs n_masses &gt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 60 -->
+    <!-- index 61 -->
     <ScalarVariable name="tendon_slack_length" valueReference="221" description="Tendon slack length at the root scale (&gt; 0; scales with s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="10.0" start="0.02"/>
     </ScalarVariable>
-    <!-- index 61 -->
+    <!-- index 62 -->
     <ScalarVariable name="tendon_stiffness_factor" valueReference="222" description="Tendon stiffness factor k_t (&gt; 0; scales the strain axis)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="1000.0" start="1.0"/>
     </ScalarVariable>
-    <!-- index 62 -->
+    <!-- index 63 -->
     <ScalarVariable name="history_effects" valueReference="223" description="History-dependent force enhancement and depression (spec section 7; massless model only)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 63 -->
+    <!-- index 64 -->
     <ScalarVariable name="added_mass" valueReference="224" description="Added mass (Chapter 4), absolute" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
-    <!-- index 64 -->
+    <!-- index 65 -->
     <ScalarVariable name="added_mass_index" valueReference="225" description="Point mass carrying lumped added mass, 1-based from the fixed end (9 of 16 = 56 %)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="256" start="9"/>
     </ScalarVariable>
-    <!-- index 65 -->
+    <!-- index 66 -->
     <ScalarVariable name="added_mass_distributed" valueReference="226" description="Spread the added mass evenly over all point masses" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 66 -->
+    <!-- index 67 -->
     <ScalarVariable name="probe_index" valueReference="230" description="Point mass followed by the probe outputs, 1-based from the fixed end; 0 = mass N (the muscle&apos;s moving end)" causality="parameter" variability="tunable" initial="exact">
       <Integer min="0" max="256" start="0"/>
     </ScalarVariable>
-    <!-- index 67 -->
+    <!-- index 68 -->
     <ScalarVariable name="initial_activation" valueReference="231" description="Activation at the start time" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <!-- index 68 -->
+    <!-- index 69 -->
     <ScalarVariable name="metabolics" valueReference="232" description="Integrate the six metabolic cost models (false: faster, metabolic outputs NaN)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- index 69 -->
+    <!-- index 70 -->
     <ScalarVariable name="metabolic_heat_floor" valueReference="233" description="OpenSim&apos;s 1 W/kg minimum heat rate (off = the thesis)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 70 -->
+    <!-- index 71 -->
     <ScalarVariable name="metabolic_no_negative_power" valueReference="234" description="Raise the heat rate so that E &gt;= 0 (OpenSim option; off = the thesis)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 71 -->
+    <!-- index 72 -->
     <ScalarVariable name="muscle_mass" valueReference="300" description="Muscle mass m_m at the scale (without added mass)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <!-- index 72 -->
+    <!-- index 73 -->
     <ScalarVariable name="max_isometric_force" valueReference="301" description="Maximum isometric force F0 at the scale" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- index 73 -->
+    <!-- index 74 -->
     <ScalarVariable name="scaled_optimal_length" valueReference="302" description="Optimal length at the scale, s l0" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- index 74 -->
+    <!-- index 75 -->
     <ScalarVariable name="scaled_tendon_slack_length" valueReference="303" description="Tendon slack length at the scale" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
@@ -437,10 +441,10 @@
       <Unknown index="43"/>
       <Unknown index="44"/>
       <Unknown index="45"/>
-      <Unknown index="71"/>
       <Unknown index="72"/>
       <Unknown index="73"/>
       <Unknown index="74"/>
+      <Unknown index="75"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
