@@ -100,21 +100,35 @@ def test_fmpy_simulation_matches_the_closed_form():
     assert np.max(np.abs(x[1:] - expected[1:])) < 1e-11
 
 
+# fmpy 0.3.32 keeps the logger of `simulate_fmu(..., logger=f)` registered process-wide after
+# the call has freed it: a later FMU in the same process can then crash the interpreter
+# (tests/python/conftest.py). The logger check therefore runs in a child process.
+_LOGGER_CHECK = """
+import json, sys
+from fmpy import simulate_fmu
+messages = []
+def logger(component, instance_name, status, category, message):
+    messages.append((status, category.decode(), message.decode()))
+try:
+    simulate_fmu(sys.argv[1], stop_time=0.1, start_values={"mass": -1.0}, logger=logger)
+    raised = False
+except Exception:
+    raised = True
+print(json.dumps({"raised": raised, "messages": messages}))
+"""
+
+
 def test_fmpy_logger_receives_formatted_messages():
-    from fmpy import simulate_fmu
+    import json
 
-    messages = []
-
-    def logger(component, instance_name, status, category, message):
-        messages.append((status, category.decode(), message.decode()))
-
-    with pytest.raises(Exception):
-        simulate_fmu(
-            str(fmu_path("oscillator")),
-            stop_time=0.1,
-            start_values={"mass": -1.0},
-            logger=logger,
-        )
+    out = subprocess.run(
+        [sys.executable, "-c", _LOGGER_CHECK, str(fmu_path("oscillator"))],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    messages = result["messages"]
+    assert result["raised"], "simulate_fmu accepted mass = -1"
     errors = [m for m in messages if m[0] >= 3]
     assert errors, messages
     assert any("outside [1e-9, 1e6]" in m[2] for m in errors), errors

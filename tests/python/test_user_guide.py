@@ -294,7 +294,7 @@ def test_preset_in_a_copy_of_the_fmu_and_the_rhai_snippet(tmp_path, tmp_path_fac
 
 # (start values or input rows, the message the guide quotes)
 ERRORS = {
-    "range": ({"tau_act": 0.0}, "invalid parameter `tau_act` = 0: must be > 0 s"),
+    "range": ({"tau_act": 0.0}, "value 0 for 'tau_act' (vr 217) is outside [1e-4, 10]"),
     "preset": ({"preset": "rat_soleus"},
                'invalid parameter `preset` = "rat_soleus": no such preset'),
     "tendon": ({"tendon": True, "n_masses": 0},
@@ -311,30 +311,6 @@ ERRORS = {
 }
 
 
-_KEEP_ALIVE = []
-
-
-@pytest.fixture(autouse=True)
-def fmpy_default_logger():
-    """fmpy 0.3.32's native logger proxy (fmpy.logging.addLoggerProxy) forwards every FMU
-    message to one process-global Python logger: the last one registered. A
-    `simulate_fmu(..., logger=f)` anywhere earlier in the process (test_fmu_validate.py has
-    one) leaves it pointing at that call's callback, which is freed when the call ends, so
-    the next message through fmpy's default logger is a segmentation fault. Register a
-    printing logger that lives as long as the process (docs/using-the-fmus.md, common
-    errors)."""
-    from ctypes import byref
-
-    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
-    from fmpy.logging import addLoggerProxy
-
-    if not _KEEP_ALIVE:
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(printLogMessage)
-        _KEEP_ALIVE.append(callbacks)
-    addLoggerProxy(byref(_KEEP_ALIVE[0]))
-
-
 @pytest.mark.parametrize("case", sorted(ERRORS))
 def test_the_guide_quotes_the_fmus_error_messages(case, capfd):
     from fmpy import simulate_fmu
@@ -344,9 +320,10 @@ def test_the_guide_quotes_the_fmus_error_messages(case, capfd):
     kwargs = {"start_values": given} if isinstance(given, dict) else {
         "input": np.array(given, dtype=[("time", float), ("excitation", float),
                                         ("mtu_length", float)])}
+    # A discarded step's reason is logged under logStatusDiscard, which needs debug logging.
     with pytest.raises(Exception) as err:
         simulate_fmu(str(DIST / "mtu.fmu"), stop_time=0.01, output_interval=1e-3,
-                     output=["force"], **kwargs)
+                     output=["force"], debug_logging=case == "length", **kwargs)
     logged = capfd.readouterr().out + str(err.value)
     assert message in logged, logged
 
