@@ -1,4 +1,4 @@
-//! The side-by-side benchmark task for our library (issue 7; `benches/side_by_side.py` runs
+//! The side-by-side benchmark task for our library (`benches/side_by_side.py` runs
 //! it beside our FMU and OpenSim): a rigid-tendon Hill muscle (the massless root model, no
 //! series tendon) under a prescribed sinusoidal length, square-wave excitation, 10 cycles.
 //!
