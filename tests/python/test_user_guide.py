@@ -46,7 +46,7 @@ _cache = {}
 
 
 def result(name, tmp_path_factory):
-    """run() of examples/python/<name>.py (once per test session), output in a temp dir."""
+    """run() of examples/python/<name>.py (once per pytest run), output in a temp dir."""
     if name not in _cache:
         spec = importlib.util.spec_from_file_location(f"example_{name}", EXAMPLES / f"{name}.py")
         module = importlib.util.module_from_spec(spec)
