@@ -491,15 +491,16 @@ impl Solver {
     }
 }
 
+/// Small test problems shared by the methods' unit tests.
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(crate) mod test_systems {
+    use super::{Jacobian, StiffSystem};
 
     /// Prothero-Robinson `y' = -lambda (y - sin t) + cos t` (solution `sin t`), a
     /// non-stiff second component `y_1' = y_0` and a quadrature `q' = y_0`; declared
     /// non-stiff so that `auto` starts explicitly.
-    struct Pr {
-        lambda: f64,
+    pub(crate) struct Pr {
+        pub(crate) lambda: f64,
     }
     impl StiffSystem for Pr {
         fn n_head(&self) -> usize {
@@ -533,6 +534,12 @@ mod tests {
             false
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_systems::Pr;
+    use super::*;
 
     fn tol() -> Tolerances {
         Tolerances {

@@ -744,6 +744,7 @@ fn lagrange4(c: [f64; 3], tau: f64) -> [f64; 4] {
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_systems::Pr;
     use super::*;
 
     #[test]
@@ -783,41 +784,6 @@ mod tests {
         assert!((k.gamma - 3.637834252744496).abs() < 1e-12);
         assert!((k.alpha - 2.681082873627752).abs() < 1e-12);
         assert!((k.beta - 3.05043019924741).abs() < 1e-12);
-    }
-
-    /// Prothero-Robinson: y' = -lambda (y - sin t) + cos t, y = sin t; plus a quadrature
-    /// q' = y (q = 1 - cos t) and a non-stiff second component.
-    struct Pr {
-        lambda: f64,
-    }
-    impl StiffSystem for Pr {
-        fn n_head(&self) -> usize {
-            0
-        }
-        fn n_body(&self) -> usize {
-            2
-        }
-        fn bandwidths(&self) -> (usize, usize) {
-            (1, 1)
-        }
-        fn n_quad(&self) -> usize {
-            1
-        }
-        fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], g: Option<&mut [f64]>) {
-            dy[0] = -self.lambda * (y[0] - t.sin()) + t.cos();
-            dy[1] = y[0];
-            if let Some(g) = g {
-                g[0] = y[0];
-            }
-        }
-        fn jacobian(&self, _t: f64, _y: &[f64], jac: &mut Jacobian) {
-            jac.clear();
-            jac.body.set(0, 0, -self.lambda);
-            jac.body.set(1, 0, 1.0);
-        }
-        fn scales(&self, s: &mut [f64]) {
-            s.iter_mut().for_each(|v| *v = 1.0);
-        }
     }
 
     #[test]
