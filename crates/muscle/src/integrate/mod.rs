@@ -492,6 +492,18 @@ impl Solver {
 }
 
 /// Small test problems shared by the methods' unit tests.
+/// The end time of one integration call: not NaN and not behind the current time `t`
+/// (every method's `advance_to` starts with this check).
+fn check_forward(t: f64, t_end: f64) -> crate::Result<()> {
+    if t_end.is_nan() || t_end < t {
+        return Err(crate::Error::Integration {
+            t,
+            message: format!("cannot integrate backwards to t = {t_end}"),
+        });
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 pub(crate) mod test_systems {
     use super::{Jacobian, StiffSystem};

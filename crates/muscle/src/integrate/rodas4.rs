@@ -331,12 +331,7 @@ impl Rodas4 {
     ) -> crate::Result<()> {
         let n = self.y.len();
         let nq = self.q.len();
-        if t_end.is_nan() || t_end < self.t {
-            return Err(crate::Error::Integration {
-                t: self.t,
-                message: format!("cannot integrate backwards to t = {t_end}"),
-            });
-        }
+        super::check_forward(self.t, t_end)?;
         if self.fresh {
             sys.rhs(self.t, &self.y, &mut self.f0, Some(&mut self.g0));
             self.stats.rhs_evals += 1;
