@@ -18,19 +18,7 @@ const PI: f64 = std::f64::consts::PI;
 /// `cargo xtask dist` builds before `cargo test` in tests/run_all.sh; with an unoptimised
 /// faer the file takes about 10 times longer).
 fn so_path() -> PathBuf {
-    if let Some(p) = std::env::var_os("CONTINUUM_FMU_SO") {
-        return PathBuf::from(p);
-    }
-    let dir = fmi2_testkit::target_profile_dir().expect("target dir");
-    let own = dir.join("libcontinuum_fmu.so");
-    let release = dir
-        .parent()
-        .map(|t| t.join("release").join("libcontinuum_fmu.so"));
-    let mtime = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-    match release {
-        Some(r) if mtime(&r).is_some() && (mtime(&own).is_none() || mtime(&r) > mtime(&own)) => r,
-        _ => own,
-    }
+    fmi2_testkit::newest_cdylib_path("CONTINUUM_FMU_SO", "libcontinuum_fmu.so")
 }
 
 fn fmu() -> &'static Fmu {

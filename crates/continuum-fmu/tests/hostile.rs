@@ -15,19 +15,7 @@ const LIMIT: Duration = Duration::from_secs(10);
 /// As in tests/fmu.rs: `CONTINUUM_FMU_SO`, else the newer of this profile's `.so` and the
 /// release one.
 fn so_path() -> PathBuf {
-    if let Some(p) = std::env::var_os("CONTINUUM_FMU_SO") {
-        return PathBuf::from(p);
-    }
-    let dir = fmi2_testkit::target_profile_dir().expect("target dir");
-    let own = dir.join("libcontinuum_fmu.so");
-    let release = dir
-        .parent()
-        .map(|t| t.join("release").join("libcontinuum_fmu.so"));
-    let mtime = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
-    match release {
-        Some(r) if mtime(&r).is_some() && (mtime(&own).is_none() || mtime(&r) > mtime(&own)) => r,
-        _ => own,
-    }
+    fmi2_testkit::newest_cdylib_path("CONTINUUM_FMU_SO", "libcontinuum_fmu.so")
 }
 
 fn fmu() -> &'static Fmu {

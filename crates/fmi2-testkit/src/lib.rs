@@ -580,3 +580,29 @@ pub fn target_profile_dir() -> Option<PathBuf> {
     // target/<profile>/deps/<test-binary>
     Some(exe.parent()?.parent()?.to_owned())
 }
+
+/// The built cdylib `file` (e.g. `libmtu_fmu.so`) that an FMU crate's tests load: the path
+/// in the environment variable `env` if it is set, else the copy in this test binary's
+/// target profile directory.
+pub fn cdylib_path(env: &str, file: &str) -> PathBuf {
+    if let Some(p) = std::env::var_os(env) {
+        return PathBuf::from(p);
+    }
+    target_profile_dir().expect("target dir").join(file)
+}
+
+/// As [`cdylib_path`], but the release build's copy when it is newer than the test
+/// profile's (for a model whose unoptimised build is too slow for some tests).
+pub fn newest_cdylib_path(env: &str, file: &str) -> PathBuf {
+    if let Some(p) = std::env::var_os(env) {
+        return PathBuf::from(p);
+    }
+    let dir = target_profile_dir().expect("target dir");
+    let own = dir.join(file);
+    let release = dir.parent().map(|t| t.join("release").join(file));
+    let mtime = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    match release {
+        Some(r) if mtime(&r).is_some() && (mtime(&own).is_none() || mtime(&r) > mtime(&own)) => r,
+        _ => own,
+    }
+}

@@ -10,12 +10,7 @@ use fmi2_testkit::{errors, Fmu, Slave, DISCARD, ERROR, OK};
 use mtu_fmu::{vr, MtuFmu};
 
 fn so_path() -> PathBuf {
-    if let Some(p) = std::env::var_os("MTU_FMU_SO") {
-        return PathBuf::from(p);
-    }
-    fmi2_testkit::target_profile_dir()
-        .expect("target dir")
-        .join("libmtu_fmu.so")
+    fmi2_testkit::cdylib_path("MTU_FMU_SO", "libmtu_fmu.so")
 }
 
 fn fmu() -> &'static Fmu {

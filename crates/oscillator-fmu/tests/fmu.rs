@@ -8,12 +8,7 @@ use fmi2_testkit::{check_rejected, errors, Fmu, Rejected, Slave, DISCARD, ERROR,
 use oscillator_fmu::{vr, Oscillator};
 
 fn so_path() -> PathBuf {
-    if let Some(p) = std::env::var_os("OSCILLATOR_FMU_SO") {
-        return PathBuf::from(p);
-    }
-    fmi2_testkit::target_profile_dir()
-        .expect("target dir")
-        .join("liboscillator_fmu.so")
+    fmi2_testkit::cdylib_path("OSCILLATOR_FMU_SO", "liboscillator_fmu.so")
 }
 
 fn fmu() -> &'static Fmu {

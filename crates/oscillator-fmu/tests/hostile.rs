@@ -13,12 +13,7 @@ use oscillator_fmu::{vr, Oscillator};
 const LIMIT: Duration = Duration::from_secs(10);
 
 fn so_path() -> PathBuf {
-    if let Some(p) = std::env::var_os("OSCILLATOR_FMU_SO") {
-        return PathBuf::from(p);
-    }
-    fmi2_testkit::target_profile_dir()
-        .expect("target dir")
-        .join("liboscillator_fmu.so")
+    fmi2_testkit::cdylib_path("OSCILLATOR_FMU_SO", "liboscillator_fmu.so")
 }
 
 fn fmu() -> &'static Fmu {
