@@ -1,66 +1,33 @@
 //! Test harness for FMI 2.0 Co-Simulation binaries.
 //!
-//! - [`Fmu`] loads a shared library with `libloading` and resolves all 34 FMI 2.0 Common +
-//!   Co-Simulation functions. The C types are declared here from the standard headers,
-//!   independently of the `fmi2-slave` crate, so the tests check the ABI rather than assume it.
-//! - [`c_logger`] compiles a tiny C logger (with `cc`, once per process) that formats the
-//!   variadic arguments with `vsnprintf`, exactly as a C master does, and forwards the text
-//!   to a Rust [`LogBook`].
+//! - [`Fmu`] loads a shared library and resolves all 34 FMI 2.0 Common + Co-Simulation
+//!   functions through the `fmi2-import` table ([`fmi2_import::Complete`]). Those C types are
+//!   declared from the standard headers, independently of the `fmi2-slave` crate, so the
+//!   tests check the ABI rather than assume it.
+//! - [`c_logger`] is the variadic C logger of `fmi2-import` (compiled by its build script):
+//!   it formats the arguments with `vsnprintf`, exactly as a C master does, and forwards the
+//!   text to a Rust [`LogBook`].
 //! - [`Slave`] is a thin convenience wrapper around one instance.
-#![allow(non_snake_case)]
 // FMU states are opaque handles passed through to the FMU, which validates them.
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
-use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 
-use libloading::Library;
+use fmi2_import::LoggerEnv;
+pub use fmi2_import::{
+    CallbackFunctions, Component, FmuState, Logger, Status, Vr, CO_SIMULATION, DISCARD, ERROR,
+    FATAL, OK, WARNING,
+};
 
 pub mod hostile;
 
-/// `fmi2Component`.
-pub type Component = *mut c_void;
-/// `fmi2FMUstate`.
-pub type FmuState = *mut c_void;
-/// `fmi2ValueReference`.
-pub type Vr = c_uint;
-/// `fmi2Status`.
-pub type Status = c_int;
+/// A loaded FMI 2.0 binary with every Common + Co-Simulation function resolved.
+pub type Fmu = fmi2_import::Complete;
 
-/// `fmi2OK`.
-pub const OK: Status = 0;
-/// `fmi2Warning`.
-pub const WARNING: Status = 1;
-/// `fmi2Discard`.
-pub const DISCARD: Status = 2;
-/// `fmi2Error`.
-pub const ERROR: Status = 3;
-/// `fmi2Fatal`.
-pub const FATAL: Status = 4;
-/// `fmi2CoSimulation`.
-pub const CO_SIMULATION: c_int = 1;
-
-/// `fmi2CallbackLogger` (variadic).
-pub type Logger =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
-
-/// `fmi2CallbackFunctions`.
-#[repr(C)]
-#[derive(Clone, Copy)]
-pub struct CallbackFunctions {
-    /// logger
-    pub logger: Option<Logger>,
-    /// allocateMemory
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    /// freeMemory
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    /// stepFinished
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    /// componentEnvironment
-    pub component_environment: *mut c_void,
-}
+/// Names of the functions resolved by [`Fmu::load`].
+pub const FUNCTION_NAMES: &[&str] = fmi2_import::COMPLETE_FUNCTION_NAMES;
 
 /// One message received by the logger.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,14 +47,11 @@ pub struct LogRecord {
 /// Collected log messages of one instance.
 pub type LogBook = Arc<Mutex<Vec<LogRecord>>>;
 
-type Sink =
-    extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
-
-/// The environment handed to the C logger (layout shared with `logger.c`).
+/// The environment handed to the C logger: the [`LoggerEnv`] it reads first, then the log
+/// book its sink fills.
 #[repr(C)]
 pub struct LogEnv {
-    sink: Sink,
-    ctx: *const Mutex<Vec<LogRecord>>,
+    logger: LoggerEnv,
     book: LogBook,
 }
 
@@ -131,8 +95,11 @@ impl LogEnv {
     /// A new environment with an empty log book (boxed: its address is handed to the FMU).
     pub fn new() -> Box<LogEnv> {
         let book: LogBook = Arc::new(Mutex::new(Vec::new()));
-        let ctx = Arc::as_ptr(&book);
-        Box::new(LogEnv { sink, ctx, book })
+        let ctx = Arc::as_ptr(&book) as *const c_void;
+        Box::new(LogEnv {
+            logger: LoggerEnv { sink, ctx },
+            book,
+        })
     }
     /// The shared log book.
     pub fn book(&self) -> LogBook {
@@ -187,129 +154,9 @@ pub fn check_rejected<'a>(cases: &[Rejected], started: impl Fn() -> Slave<'a>, p
     }
 }
 
-/// The C logger (compiled and loaded on first use; panics if no C compiler is available).
+/// The C logger of `fmi2-import` (linked in; its environment must be a [`LogEnv`]).
 pub fn c_logger() -> Logger {
-    static LOGGER: OnceLock<(Library, Logger)> = OnceLock::new();
-    LOGGER
-        .get_or_init(|| {
-            let dir = std::env::temp_dir().join(format!("fmi2-testkit-{}", std::process::id()));
-            std::fs::create_dir_all(&dir).expect("create temp dir");
-            let src = dir.join("logger.c");
-            std::fs::write(&src, include_str!("logger.c")).expect("write logger.c");
-            let so = dir.join("libfmi2_testkit_logger.so");
-            let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-            let out = Command::new(&cc)
-                .args(["-shared", "-fPIC", "-O1", "-o"])
-                .arg(&so)
-                .arg(&src)
-                .output()
-                .unwrap_or_else(|e| panic!("cannot run the C compiler '{cc}': {e}"));
-            assert!(
-                out.status.success(),
-                "compiling the test logger failed: {}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            // SAFETY: loading a library we just compiled; it has no initialisers.
-            let lib = unsafe { Library::new(&so) }.expect("load test logger");
-            // SAFETY: the symbol has exactly the Logger signature (see logger.c).
-            let f: Logger =
-                unsafe { *lib.get::<Logger>(b"fmi2_testkit_logger\0").expect("symbol") };
-            (lib, f)
-        })
-        .1
-}
-
-macro_rules! fmu_functions {
-    ($($name:ident : $ty:ty),* $(,)?) => {
-        /// A loaded FMI 2.0 binary with every Common + Co-Simulation function resolved.
-        pub struct Fmu {
-            _lib: Library,
-            /// Path of the loaded library.
-            pub path: PathBuf,
-            $(
-                #[doc = concat!("`", stringify!($name), "`")]
-                pub $name: $ty,
-            )*
-        }
-
-        impl Fmu {
-            /// Loads the library and resolves all 34 functions (fails if any is missing).
-            pub fn load(path: &Path) -> Result<Fmu, String> {
-                // SAFETY: loading an FMU binary; its initialisers are Rust statics only.
-                let lib = unsafe { Library::new(path) }.map_err(|e| format!("{}: {e}", path.display()))?;
-                $(
-                    // SAFETY: the symbol has the signature of the FMI 2.0 headers.
-                    let $name: $ty = unsafe {
-                        *lib.get::<$ty>(concat!(stringify!($name), "\0").as_bytes())
-                            .map_err(|e| format!("missing symbol {}: {e}", stringify!($name)))?
-                    };
-                )*
-                Ok(Fmu { _lib: lib, path: path.to_owned(), $($name,)* })
-            }
-        }
-
-        impl Fmu {
-            /// Calls a non-FMI helper `const char* name(void)` exported by the binary (e.g.
-            /// `fmi2slave_model_description`), if present.
-            pub fn helper_string(&self, name: &str) -> Option<String> {
-                let sym = format!("{name}\0");
-                // SAFETY: helper functions take no arguments and return a NUL-terminated
-                // string owned by the library.
-                unsafe {
-                    let f = self
-                        ._lib
-                        .get::<unsafe extern "C" fn() -> *const c_char>(sym.as_bytes())
-                        .ok()?;
-                    let p = f();
-                    if p.is_null() {
-                        return None;
-                    }
-                    Some(CStr::from_ptr(p).to_string_lossy().into_owned())
-                }
-            }
-        }
-
-        /// Names of the functions resolved by [`Fmu::load`].
-        pub const FUNCTION_NAMES: &[&str] = &[$(stringify!($name)),*];
-    };
-}
-
-type S = *const c_char;
-fmu_functions! {
-    fmi2GetTypesPlatform: unsafe extern "C" fn() -> S,
-    fmi2GetVersion: unsafe extern "C" fn() -> S,
-    fmi2SetDebugLogging: unsafe extern "C" fn(Component, c_int, usize, *const S) -> Status,
-    fmi2Instantiate: unsafe extern "C" fn(S, c_int, S, S, *const CallbackFunctions, c_int, c_int) -> Component,
-    fmi2FreeInstance: unsafe extern "C" fn(Component),
-    fmi2SetupExperiment: unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> Status,
-    fmi2EnterInitializationMode: unsafe extern "C" fn(Component) -> Status,
-    fmi2ExitInitializationMode: unsafe extern "C" fn(Component) -> Status,
-    fmi2Terminate: unsafe extern "C" fn(Component) -> Status,
-    fmi2Reset: unsafe extern "C" fn(Component) -> Status,
-    fmi2GetReal: unsafe extern "C" fn(Component, *const Vr, usize, *mut f64) -> Status,
-    fmi2GetInteger: unsafe extern "C" fn(Component, *const Vr, usize, *mut c_int) -> Status,
-    fmi2GetBoolean: unsafe extern "C" fn(Component, *const Vr, usize, *mut c_int) -> Status,
-    fmi2GetString: unsafe extern "C" fn(Component, *const Vr, usize, *mut S) -> Status,
-    fmi2SetReal: unsafe extern "C" fn(Component, *const Vr, usize, *const f64) -> Status,
-    fmi2SetInteger: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int) -> Status,
-    fmi2SetBoolean: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int) -> Status,
-    fmi2SetString: unsafe extern "C" fn(Component, *const Vr, usize, *const S) -> Status,
-    fmi2GetFMUstate: unsafe extern "C" fn(Component, *mut FmuState) -> Status,
-    fmi2SetFMUstate: unsafe extern "C" fn(Component, FmuState) -> Status,
-    fmi2FreeFMUstate: unsafe extern "C" fn(Component, *mut FmuState) -> Status,
-    fmi2SerializedFMUstateSize: unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status,
-    fmi2SerializeFMUstate: unsafe extern "C" fn(Component, FmuState, *mut c_char, usize) -> Status,
-    fmi2DeSerializeFMUstate: unsafe extern "C" fn(Component, *const c_char, usize, *mut FmuState) -> Status,
-    fmi2GetDirectionalDerivative: unsafe extern "C" fn(Component, *const Vr, usize, *const Vr, usize, *const f64, *mut f64) -> Status,
-    fmi2SetRealInputDerivatives: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int, *const f64) -> Status,
-    fmi2GetRealOutputDerivatives: unsafe extern "C" fn(Component, *const Vr, usize, *const c_int, *mut f64) -> Status,
-    fmi2DoStep: unsafe extern "C" fn(Component, f64, f64, c_int) -> Status,
-    fmi2CancelStep: unsafe extern "C" fn(Component) -> Status,
-    fmi2GetStatus: unsafe extern "C" fn(Component, c_int, *mut Status) -> Status,
-    fmi2GetRealStatus: unsafe extern "C" fn(Component, c_int, *mut f64) -> Status,
-    fmi2GetIntegerStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> Status,
-    fmi2GetBooleanStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> Status,
-    fmi2GetStringStatus: unsafe extern "C" fn(Component, c_int, *mut S) -> Status,
+    fmi2_import::fmi2_import_logger
 }
 
 /// Extracts the `guid="..."` attribute from a model description.

@@ -9,7 +9,8 @@ use std::collections::VecDeque;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::sync::{Arc, Mutex};
 
-use super::ffi::{self, CallbackFunctions, Component, FmuState, RawStatus, Vr};
+use fmi2_import::{CallbackFunctions, Component, FmuState, LoggerEnv, Status as RawStatus, Vr};
+
 use super::{Fmu, VarType, Variable};
 use crate::error::{Error, Result};
 
@@ -90,18 +91,11 @@ struct LogBook {
     instance: String,
 }
 
-/// Layout shared with `logger.c`.
-#[repr(C)]
-struct LogEnv {
-    sink: extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
-    ctx: *const LogBook,
-}
-
 fn lossy(p: *const c_char) -> String {
     if p.is_null() {
         return String::new();
     }
-    // SAFETY: logger.c always passes NUL-terminated strings.
+    // SAFETY: the logger passes NUL-terminated strings or NULL (handled above).
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
 
@@ -110,6 +104,7 @@ extern "C" fn sink(
     _instance: *const c_char,
     status: c_int,
     category: *const c_char,
+    _format: *const c_char,
     message: *const c_char,
 ) {
     // No panic may cross back into C.
@@ -153,7 +148,7 @@ pub struct Instance {
     name: String,
     // Boxed so that their addresses stay fixed while the FMU holds them.
     book: Box<LogBook>,
-    env: Box<LogEnv>,
+    env: Box<LoggerEnv>,
     _callbacks: Box<CallbackFunctions>,
     broken: bool,
     initialized: bool,
@@ -178,16 +173,16 @@ impl Instance {
             echo: echo_log,
             instance: name.to_owned(),
         });
-        let env = Box::new(LogEnv {
+        let env = Box::new(LoggerEnv {
             sink,
-            ctx: &*book as *const LogBook,
+            ctx: &*book as *const LogBook as *const c_void,
         });
         let callbacks = Box::new(CallbackFunctions {
-            logger: Some(ffi::musclesim_fmi2_logger),
-            allocate_memory: Some(ffi::alloc_memory),
-            free_memory: Some(ffi::free_memory),
+            logger: Some(fmi2_import::fmi2_import_logger),
+            allocate_memory: Some(fmi2_import::alloc_memory),
+            free_memory: Some(fmi2_import::free_memory),
             step_finished: None,
-            component_environment: &*env as *const LogEnv as *mut c_void,
+            component_environment: &*env as *const LoggerEnv as *mut c_void,
         });
         let cname = cstring(name)?;
         let guid = cstring(&fmu.md.guid)?;
@@ -197,7 +192,7 @@ impl Instance {
         let c = unsafe {
             (fmu.api.fmi2Instantiate)(
                 cname.as_ptr(),
-                1,
+                fmi2_import::CO_SIMULATION,
                 guid.as_ptr(),
                 uri.as_ptr(),
                 &*callbacks,
@@ -524,8 +519,8 @@ impl Instance {
             return false;
         };
         let mut b: c_int = 0;
-        // SAFETY: live component, valid out pointer; fmi2Terminated = 3.
-        let s = unsafe { f(self.c, 3, &mut b) };
+        // SAFETY: live component, valid out pointer.
+        let s = unsafe { f(self.c, fmi2_import::TERMINATED, &mut b) };
         s == 0 && b != 0
     }
 

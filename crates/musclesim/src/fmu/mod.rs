@@ -3,7 +3,6 @@
 
 pub mod archive;
 pub mod description;
-mod ffi;
 pub mod instance;
 
 use std::path::{Path, PathBuf};
@@ -25,7 +24,7 @@ pub struct Fmu {
     pub dir: PathBuf,
     /// The model description.
     pub md: ModelDescription,
-    pub(crate) api: ffi::Api,
+    pub(crate) api: fmi2_import::Api,
 }
 
 impl std::fmt::Debug for Fmu {
@@ -67,20 +66,12 @@ impl Fmu {
                 ),
             });
         }
-        let api = ffi::Api::load(&lib).map_err(|msg| Error::Load {
+        let api = fmi2_import::Api::load(&lib).map_err(|msg| Error::Load {
             fmu: name.clone(),
             lib: lib.clone(),
             msg,
         })?;
-        // SAFETY: fmi2GetVersion takes no arguments and returns a static string.
-        let version = unsafe {
-            let p = (api.fmi2GetVersion)();
-            if p.is_null() {
-                String::new()
-            } else {
-                std::ffi::CStr::from_ptr(p).to_string_lossy().into_owned()
-            }
-        };
+        let version = api.version();
         if !version.starts_with("2.") {
             return Err(Error::Load {
                 fmu: name,

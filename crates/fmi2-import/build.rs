@@ -1,0 +1,8 @@
+//! Compiles the variadic FMI 2.0 logger callback (`src/logger.c`).
+fn main() {
+    println!("cargo:rerun-if-changed=src/logger.c");
+    cc::Build::new()
+        .file("src/logger.c")
+        .warnings(true)
+        .compile("fmi2_import_logger");
+}

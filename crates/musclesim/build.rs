@@ -1,8 +1,0 @@
-//! Compiles the variadic FMI logger callback (`src/fmu/logger.c`).
-fn main() {
-    println!("cargo:rerun-if-changed=src/fmu/logger.c");
-    cc::Build::new()
-        .file("src/fmu/logger.c")
-        .warnings(true)
-        .compile("musclesim_logger");
-}
