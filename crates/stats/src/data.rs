@@ -1,11 +1,11 @@
 //! The in situ work-loop data of the thesis's Table 4.2 (`data/insitu_work_loops.csv`).
 
 use crate::error::{Result, StatsError};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Whether the muscle was stimulated during the work loop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ForceCondition {
     /// Nerve stimulated (work normalised by the trial's maximum isometric force).
@@ -38,68 +38,65 @@ pub fn default_data_path() -> std::path::PathBuf {
 /// Column header the parser expects.
 pub const CSV_HEADER: &str = "rat,force_condition,added_mass_pct,strain_amplitude,mean_work";
 
-/// Parses the CSV text of Table 4.2 (header [`CSV_HEADER`], one trial condition a line).
+/// One line of the file, as the `csv` reader deserializes it (columns by header name).
+#[derive(Debug, Deserialize)]
+struct Row {
+    rat: u32,
+    force_condition: ForceCondition,
+    added_mass_pct: u32,
+    strain_amplitude: f64,
+    mean_work: f64,
+}
+
+/// Parses the CSV text of Table 4.2 (header [`CSV_HEADER`], one trial condition a line;
+/// fields may be padded with spaces, blank lines are skipped). Errors name the line.
 pub fn parse_csv(text: &str) -> Result<Vec<WorkLoop>> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    match lines.next() {
-        Some((_, h)) if h.trim() == CSV_HEADER => {}
-        Some((i, h)) => {
-            return Err(StatsError::Parse {
-                line: i + 1,
-                message: format!("header `{h}`, expected `{CSV_HEADER}`"),
-            })
-        }
-        None => {
-            return Err(StatsError::Parse {
-                line: 1,
-                message: "empty file".into(),
-            })
-        }
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let parse_error = |e: csv::Error| StatsError::Parse {
+        line: e.position().map_or(1, |p| p.line() as usize),
+        message: e.to_string(),
+    };
+    let header = reader.headers().map_err(parse_error)?.clone();
+    if header.is_empty() {
+        return Err(StatsError::Parse {
+            line: 1,
+            message: "empty file".into(),
+        });
+    }
+    let joined = header.iter().collect::<Vec<_>>().join(",");
+    if joined != CSV_HEADER {
+        return Err(StatsError::Parse {
+            line: header.position().map_or(1, |p| p.line() as usize),
+            message: format!("header `{joined}`, expected `{CSV_HEADER}`"),
+        });
     }
     let mut out = Vec::new();
-    for (i, line) in lines {
-        let line_no = i + 1;
-        let err = |message: String| StatsError::Parse {
-            line: line_no,
-            message,
-        };
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != 5 {
-            return Err(err(format!("{} fields, expected 5", fields.len())));
-        }
-        let rat = fields[0]
-            .parse()
-            .map_err(|e| err(format!("rat `{}`: {e}", fields[0])))?;
-        let condition = match fields[1] {
-            "active" => ForceCondition::Active,
-            "passive" => ForceCondition::Passive,
-            other => {
-                return Err(err(format!(
-                    "force_condition `{other}` is neither active nor passive"
-                )))
-            }
-        };
-        let added_mass_pct = fields[2]
-            .parse()
-            .map_err(|e| err(format!("added_mass_pct `{}`: {e}", fields[2])))?;
-        let strain_amplitude: f64 = fields[3]
-            .parse()
-            .map_err(|e| err(format!("strain_amplitude `{}`: {e}", fields[3])))?;
-        let work: f64 = fields[4]
-            .parse()
-            .map_err(|e| err(format!("mean_work `{}`: {e}", fields[4])))?;
-        if !strain_amplitude.is_finite() || strain_amplitude <= 0.0 || !work.is_finite() {
-            return Err(err("strain must be positive and work finite".into()));
+    for record in reader.records() {
+        let record = record.map_err(parse_error)?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        let row: Row = record
+            .deserialize(Some(&header))
+            .map_err(|e| StatsError::Parse {
+                line,
+                message: e.to_string(),
+            })?;
+        if !row.strain_amplitude.is_finite()
+            || row.strain_amplitude <= 0.0
+            || !row.mean_work.is_finite()
+        {
+            return Err(StatsError::Parse {
+                line,
+                message: "strain must be positive and work finite".into(),
+            });
         }
         out.push(WorkLoop {
-            rat,
-            condition,
-            added_mass_pct,
-            strain_amplitude,
-            work,
+            rat: row.rat,
+            condition: row.force_condition,
+            added_mass_pct: row.added_mass_pct,
+            strain_amplitude: row.strain_amplitude,
+            work: row.mean_work,
         });
     }
     Ok(out)
@@ -178,8 +175,8 @@ mod tests {
         assert_eq!(r[2].condition, ForceCondition::Passive);
         let rel = relative_to_unloaded(&r).unwrap();
         assert_eq!(rel.len(), 2);
-        assert!((rel[0].work - 0.8).abs() < 1e-15);
-        assert!((rel[1].work - 1.5).abs() < 1e-15);
+        approx::assert_relative_eq!(rel[0].work, 0.8, max_relative = 1e-15);
+        approx::assert_relative_eq!(rel[1].work, 1.5, max_relative = 1e-15);
         assert_eq!(select(&r, ForceCondition::Active).len(), 2);
     }
 
@@ -192,7 +189,17 @@ mod tests {
             parse_csv(&bad),
             Err(StatsError::Parse { line: 2, .. })
         ));
-        assert!(parse_csv(&format!("{CSV_HEADER}\n67,sleeping,85,0.05,1\n")).is_err());
+        let sleeping = parse_csv(&format!("{CSV_HEADER}\n67,active,0,0.05,1\n67,sleeping,85,0.05,1\n"));
+        match sleeping {
+            Err(StatsError::Parse { line: 3, message }) => {
+                assert!(message.contains("sleeping"), "{message}")
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(
+            parse_csv(&format!("{CSV_HEADER}\n67,active,85,-0.05,1\n")),
+            Err(StatsError::Parse { line: 2, .. })
+        ));
         assert!(parse_csv(&format!("{CSV_HEADER}\n67,active,85,0.05,nan\n")).is_err());
         let missing = parse_csv(&format!("{CSV_HEADER}\n67,active,85,0.05,0.04\n")).unwrap();
         assert!(relative_to_unloaded(&missing).is_err());
