@@ -3,6 +3,7 @@
 //! ```text
 //! cargo xtask dist              # release build, dist/<name>.fmu, modelDescription/<name>.xml,
 //!                               # modelDescription/<name>.md (the variable reference),
+//!                               # dist/fmi3/<name>.fmu, modelDescription/fmi3/<name>.xml (FMI 3.0)
 //!                               # and dist/<name>.ssp for every ssp/<name>/SystemStructure.ssd
 //! cargo xtask dist --only NAME  # just one FMU
 //! cargo xtask check             # release build, fail if modelDescription/<name>.{xml,md} is stale
@@ -18,6 +19,7 @@
 //! `fmi2_slave::export_fmi2!`), so this tool needs no compile-time knowledge of the models:
 //! adding an FMU is one line in [`FMUS`].
 
+mod fmi3;
 mod reference;
 
 use std::ffi::{c_char, CStr};
@@ -289,6 +291,7 @@ fn dist(args: &[String]) -> Result<()> {
         let text = reference_of(spec, &built.model_description)?;
         fs::write(&doc, text).map_err(|e| format!("{}: {e}", doc.display()))?;
         let out = write_fmu(&root, spec, &built)?;
+        fmi3::package(&root, spec, &built.so)?;
         eprintln!(
             "xtask: wrote {}, {} and {}",
             out.display(),
@@ -374,6 +377,9 @@ fn check(args: &[String]) -> Result<()> {
         let on_disk = fs::read_to_string(&md).unwrap_or_default();
         if on_disk != built.model_description {
             stale.push(md.display().to_string());
+        }
+        if !fmi3::up_to_date(&root, spec, &built.so)? {
+            stale.push(fmi3::md_path(&root, spec).display().to_string());
         }
         let doc = reference_path(&root, spec);
         let doc_on_disk = fs::read_to_string(&doc).unwrap_or_default();

@@ -943,3 +943,4 @@ fn read_array3(r: &mut ByteReader<'_>) -> Result<[f64; 3], fmi2_slave::state::St
 }
 
 fmi2_slave::export_fmi2!(ContinuumFmu);
+fmi3_slave::export_fmi3!(ContinuumFmu);

@@ -71,6 +71,19 @@ impl LogCategory {
 /// The catch-all category name accepted by `fmi2SetDebugLogging` (enables everything).
 pub const LOG_ALL: &str = "logAll";
 
+/// A message receiver other than the FMI 2.0 callback (used by other FMI versions' glue):
+/// called with the status, the category name and the message of every message that passes
+/// the filter.
+pub type LogSink = Box<dyn Fn(Status, &str, &str)>;
+
+/// Where messages go.
+enum Backend {
+    /// The master's FMI 2.0 callbacks.
+    Fmi2(fmi2CallbackFunctions),
+    /// Any other receiver.
+    Sink(LogSink),
+}
+
 /// Logger of one instance: a copy of the master's callbacks, the instance name, and the set of
 /// enabled categories.
 ///
@@ -81,7 +94,7 @@ pub const LOG_ALL: &str = "logAll";
 /// list)` enables exactly the listed ones (`logAll` stands for all); `loggingOn=false`
 /// disables debug logging.
 pub struct Logger {
-    callbacks: fmi2CallbackFunctions,
+    backend: Backend,
     instance_name: CString,
     logging_on: bool,
     /// Enabled names (built-in and model categories).
@@ -97,11 +110,41 @@ impl Logger {
         logging_on: bool,
         model_categories: &[(String, String)],
     ) -> Self {
+        Self::with_backend(
+            Backend::Fmi2(callbacks),
+            instance_name,
+            logging_on,
+            model_categories,
+        )
+    }
+
+    /// A logger that hands every message passing the filter to `sink` (same filtering rules
+    /// and category names as the FMI 2.0 logger).
+    pub fn with_sink(
+        sink: LogSink,
+        instance_name: &str,
+        logging_on: bool,
+        model_categories: &[(String, String)],
+    ) -> Self {
+        Self::with_backend(
+            Backend::Sink(sink),
+            instance_name,
+            logging_on,
+            model_categories,
+        )
+    }
+
+    fn with_backend(
+        backend: Backend,
+        instance_name: &str,
+        logging_on: bool,
+        model_categories: &[(String, String)],
+    ) -> Self {
         let mut known: Vec<String> = LogCategory::ALL.iter().map(|c| c.name().into()).collect();
         known.extend(model_categories.iter().map(|(n, _)| n.clone()));
         known.push(LOG_ALL.into());
         Logger {
-            callbacks,
+            backend,
             instance_name: to_cstring(instance_name),
             logging_on,
             enabled: Vec::new(),
@@ -111,7 +154,7 @@ impl Logger {
     }
 
     /// Applies `fmi2SetDebugLogging`. Returns the names that are not declared categories.
-    pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Vec<String> {
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Vec<String> {
         self.logging_on = on;
         let unknown: Vec<String> = categories
             .iter()
@@ -152,7 +195,11 @@ impl Logger {
         if !self.is_enabled(status, category) {
             return;
         }
-        let Some(logger) = self.callbacks.logger else {
+        let callbacks = match &self.backend {
+            Backend::Fmi2(c) => c,
+            Backend::Sink(sink) => return sink(status, category, message),
+        };
+        let Some(logger) = callbacks.logger else {
             return;
         };
         let cat = to_cstring(category);
@@ -163,7 +210,7 @@ impl Logger {
         // format "%s" consumes exactly the one variadic `const char*` argument passed.
         unsafe {
             logger(
-                self.callbacks.componentEnvironment,
+                callbacks.componentEnvironment,
                 self.instance_name.as_ptr(),
                 status.raw(),
                 cat.as_ptr(),

@@ -129,7 +129,8 @@ pub struct Context<'a> {
 }
 
 impl<'a> Context<'a> {
-    pub(crate) fn new(logger: &'a Logger, resource_dir: Option<&'a Path>) -> Self {
+    /// A context logging through `logger` (for the glue of an FMI version).
+    pub fn new(logger: &'a Logger, resource_dir: Option<&'a Path>) -> Self {
         Context {
             logger,
             status: Status::Ok,
@@ -168,11 +169,13 @@ impl<'a> Context<'a> {
         self.terminate_requested = true;
     }
 
-    pub(crate) fn status(&self) -> Status {
+    /// The call's status so far (the most severe status logged through this context).
+    pub fn status(&self) -> Status {
         self.status
     }
 
-    pub(crate) fn terminate_requested(&self) -> bool {
+    /// Whether the model asked to terminate ([`Context::request_terminate`]).
+    pub fn terminate_requested(&self) -> bool {
         self.terminate_requested
     }
 }

@@ -46,9 +46,9 @@ fn fmt_bound(var: &Variable, x: f64) -> String {
     }
 }
 
-/// SI base-unit exponents (kg, m, s) of the units this project uses; unknown units are
-/// declared without a `BaseUnit`.
-fn base_unit(unit: &str) -> Option<(i32, i32, i32, f64)> {
+/// SI base-unit exponents (kg, m, s) and factor of the units this project uses; unknown
+/// units are declared without a `BaseUnit`.
+pub fn base_unit(unit: &str) -> Option<(i32, i32, i32, f64)> {
     Some(match unit {
         "1" => (0, 0, 0, 1.0),
         "m" => (0, 1, 0, 1.0),

@@ -1303,3 +1303,4 @@ impl Model for MtuFmu {
 }
 
 fmi2_slave::export_fmi2!(MtuFmu);
+fmi3_slave::export_fmi3!(MtuFmu);

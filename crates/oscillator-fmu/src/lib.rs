@@ -592,3 +592,4 @@ impl Model for Oscillator {
 }
 
 fmi2_slave::export_fmi2!(Oscillator);
+fmi3_slave::export_fmi3!(Oscillator);
