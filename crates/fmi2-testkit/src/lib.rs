@@ -18,6 +18,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use libloading::Library;
 
+pub mod fmi3;
 pub mod hostile;
 
 /// `fmi2Component`.
