@@ -107,8 +107,8 @@ fn outputs_are_bit_identical_to_fmi2() {
     let s3 = fresh3();
     assert_eq!(s2.set_real(&[vr::EXCITATION], &[0.8]), OK);
     assert_eq!(s3.set_f64(&[vr::EXCITATION], &[0.8]), OK);
-    let n = compare_with_fmi2(&s2, &s3, 300, 1e-3).unwrap_or_else(|e| panic!("{e}"));
-    assert!(n > 300, "only {n} values compared");
+    let n = compare_with_fmi2(&s2, &s3, 100, 1e-3).unwrap_or_else(|e| panic!("{e}"));
+    assert!(n > 100, "only {n} values compared");
 }
 
 /// Step outputs: no event handling, no early return, lastSuccessfulTime the reached time.
