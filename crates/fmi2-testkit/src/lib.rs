@@ -21,6 +21,7 @@ pub use fmi2_import::{
     FATAL, OK, WARNING,
 };
 
+pub mod fmi3;
 pub mod hostile;
 
 /// A loaded FMI 2.0 binary with every Common + Co-Simulation function resolved.
