@@ -10,6 +10,12 @@ use fmi_schema::fmi2::{
     Variability as SVariability,
 };
 
+use fmi_schema::fmi3::{
+    AbstractVariableTrait, Causality as S3Causality, Fmi3ModelDescription, Initial as S3Initial,
+    Variability as S3Variability, Variable as S3Variable,
+};
+use fmi_schema::minimal::MinModelDescription;
+
 use crate::error::{Error, Result};
 use crate::suggest;
 
@@ -146,12 +152,32 @@ impl Variable {
     }
 }
 
+/// The FMI version of a model description (and of the binary's API).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmiVersion {
+    /// FMI 2.0.
+    V2,
+    /// FMI 3.0.
+    V3,
+}
+
+impl std::fmt::Display for FmiVersion {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FmiVersion::V2 => "2.0",
+            FmiVersion::V3 => "3.0",
+        })
+    }
+}
+
 /// Co-Simulation capabilities and the rest of what the master needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
+    /// `fmiVersion`.
+    pub fmi_version: FmiVersion,
     /// `modelName`.
     pub model_name: String,
-    /// `guid`.
+    /// `guid` (FMI 2.0) or `instantiationToken` (FMI 3.0).
     pub guid: String,
     /// `description`.
     pub description: Option<String>,
@@ -167,6 +193,8 @@ pub struct ModelDescription {
     pub max_output_derivative_order: u32,
     /// `canGetAndSetFMUstate`.
     pub can_get_and_set_state: bool,
+    /// `canSerializeFMUstate`.
+    pub can_serialize_state: bool,
     /// `canBeInstantiatedOnlyOncePerProcess`.
     pub only_once_per_process: bool,
     /// `DefaultExperiment` start time, stop time, step size, tolerance.
@@ -191,13 +219,147 @@ fn default_initial(c: Causality, v: Variability) -> Initial {
     }
 }
 
+/// Parse an FMI 3.0 Co-Simulation model description into the same structure as FMI 2.0:
+/// `Float64` is Real, `Int32` Integer, `Boolean` and `String` themselves (the types the
+/// master reads and sets); a variable of another type or an array variable is refused with
+/// its name.
+fn parse3(xml: &str, fmu: &str) -> Result<ModelDescription> {
+    let err = |msg: String| Error::Description {
+        fmu: fmu.to_owned(),
+        msg,
+    };
+    let md: Fmi3ModelDescription = fmi_schema::deserialize(xml).map_err(|e| err(e.to_string()))?;
+    let cs = md
+        .co_simulation
+        .as_ref()
+        .ok_or_else(|| err("no <CoSimulation> element: this is not a Co-Simulation FMU".into()))?;
+    let mut variables = Vec::with_capacity(md.model_variables.variables.len());
+    for sv in &md.model_variables.variables {
+        let a: &dyn AbstractVariableTrait = match sv {
+            S3Variable::Int8(v) => v,
+            S3Variable::UInt8(v) => v,
+            S3Variable::Int16(v) => v,
+            S3Variable::UInt16(v) => v,
+            S3Variable::Int32(v) => v,
+            S3Variable::UInt32(v) => v,
+            S3Variable::Int64(v) => v,
+            S3Variable::UInt64(v) => v,
+            S3Variable::Float32(v) => v,
+            S3Variable::Float64(v) => v,
+            S3Variable::Boolean(v) => v,
+            S3Variable::String(v) => v,
+            S3Variable::Binary(v) => v,
+            S3Variable::Clock(v) => v,
+        };
+        let (ty, start, initial, dims) = match sv {
+            S3Variable::Float64(v) => (
+                VarType::Real,
+                v.start.as_ref().and_then(|s| s.0.first()).map(|x| x.to_string()),
+                v.initial,
+                v.dimensions.len(),
+            ),
+            S3Variable::Int32(v) => (
+                VarType::Integer,
+                v.start.as_ref().and_then(|s| s.0.first()).map(|x| x.to_string()),
+                v.initial,
+                v.dimensions.len(),
+            ),
+            S3Variable::Boolean(v) => (
+                VarType::Boolean,
+                v.start.as_ref().and_then(|s| s.0.first()).map(|x| x.to_string()),
+                v.initial,
+                v.dimensions.len(),
+            ),
+            S3Variable::String(v) => (
+                VarType::String,
+                v.start.first().map(|s| s.value.clone()),
+                v.initial,
+                v.dimensions.len(),
+            ),
+            _ => {
+                return Err(err(format!(
+                    "variable '{}' is of type {:?}: this master reads and sets Float64, Int32, Boolean and String",
+                    a.name(),
+                    a.data_type()
+                )))
+            }
+        };
+        if dims > 0 {
+            return Err(err(format!(
+                "variable '{}' is an array: this master couples scalar variables only",
+                a.name()
+            )));
+        }
+        let causality = match a.causality() {
+            S3Causality::Parameter | S3Causality::StructuralParameter => Causality::Parameter,
+            S3Causality::CalculatedParameter => Causality::CalculatedParameter,
+            S3Causality::Input => Causality::Input,
+            S3Causality::Output => Causality::Output,
+            S3Causality::Local | S3Causality::Dependent => Causality::Local,
+            S3Causality::Independent => Causality::Independent,
+        };
+        let variability = match a.variability() {
+            S3Variability::Constant => Variability::Constant,
+            S3Variability::Fixed => Variability::Fixed,
+            S3Variability::Tunable => Variability::Tunable,
+            S3Variability::Discrete => Variability::Discrete,
+            S3Variability::Continuous => Variability::Continuous,
+        };
+        let initial = match initial {
+            Some(S3Initial::Exact) => Initial::Exact,
+            Some(S3Initial::Approx) => Initial::Approx,
+            Some(S3Initial::Calculated) => Initial::Calculated,
+            None => default_initial(causality, variability),
+        };
+        variables.push(Variable {
+            name: a.name().to_owned(),
+            vr: a.value_reference(),
+            ty,
+            causality,
+            variability,
+            initial,
+            start,
+            description: a.description().map(str::to_owned),
+        });
+    }
+    let de = md.default_experiment.as_ref();
+    Ok(ModelDescription {
+        fmi_version: FmiVersion::V3,
+        model_name: md.model_name.clone(),
+        guid: md.instantiation_token.clone(),
+        description: md.description.clone(),
+        generation_tool: md.generation_tool.clone(),
+        model_identifier: cs.model_identifier.clone(),
+        can_handle_variable_step: cs.can_handle_variable_communication_step_size == Some(true),
+        // FMI 3.0 Co-Simulation has no input derivatives.
+        can_interpolate_inputs: false,
+        max_output_derivative_order: cs.max_output_derivative_order.unwrap_or(0),
+        can_get_and_set_state: cs.can_get_and_set_fmu_state == Some(true),
+        can_serialize_state: cs.can_serialize_fmu_state == Some(true),
+        only_once_per_process: cs.can_be_instantiated_only_once_per_process == Some(true),
+        default_experiment: (
+            de.and_then(|d| d.start_time),
+            de.and_then(|d| d.stop_time),
+            de.and_then(|d| d.step_size),
+            de.and_then(|d| d.tolerance),
+        ),
+        variables,
+    })
+}
+
 impl ModelDescription {
-    /// Parse an FMI 2.0 Co-Simulation model description. `fmu` names the file in errors.
+    /// Parse an FMI 2.0 or FMI 3.0 Co-Simulation model description (by its `fmiVersion`).
+    /// `fmu` names the file in errors.
     pub fn parse(xml: &str, fmu: &str) -> Result<ModelDescription> {
         let err = |msg: String| Error::Description {
             fmu: fmu.to_owned(),
             msg,
         };
+        let min: MinModelDescription =
+            fmi_schema::deserialize(xml).map_err(|e| err(e.to_string()))?;
+        if min.fmi_version.starts_with("3.") {
+            return parse3(xml, fmu);
+        }
         let md: Fmi2ModelDescription =
             fmi_schema::deserialize(xml).map_err(|e| err(e.to_string()))?;
         if !md.fmi_version.starts_with("2.") {
@@ -256,6 +418,7 @@ impl ModelDescription {
         }
         let de = md.default_experiment.as_ref();
         Ok(ModelDescription {
+            fmi_version: FmiVersion::V2,
             model_name: md.model_name.clone(),
             guid: md.guid.clone(),
             description: md.description.clone(),
@@ -265,6 +428,7 @@ impl ModelDescription {
             can_interpolate_inputs: cs.can_interpolate_inputs == Some(true),
             max_output_derivative_order: cs.max_output_derivative_order.unwrap_or(0),
             can_get_and_set_state: cs.can_get_and_set_fmu_state == Some(true),
+            can_serialize_state: cs.can_serialize_fmu_state == Some(true),
             only_once_per_process: cs.can_be_instantiated_only_once_per_process == Some(true),
             default_experiment: (
                 de.and_then(|d| d.start_time),

@@ -1,5 +1,6 @@
-//! Importing FMI 2.0 Co-Simulation FMUs: unpack, parse the model description, load the
-//! binary, and drive instances through the standard call sequence.
+//! Importing FMI 2.0 and FMI 3.0 Co-Simulation FMUs: unpack, parse the model description,
+//! load the binary, and drive instances through the standard call sequence. The version is
+//! read from the model description; [`Instance`] hides it from the coupling code.
 
 pub mod archive;
 pub mod description;
@@ -8,7 +9,9 @@ pub mod instance;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-pub use description::{Causality, Initial, ModelDescription, VarType, Variability, Variable};
+pub use description::{
+    Causality, FmiVersion, Initial, ModelDescription, VarType, Variability, Variable,
+};
 pub use instance::{Instance, LogRecord, SavedState, Status, Value};
 
 use crate::error::{Error, Result};
@@ -24,7 +27,15 @@ pub struct Fmu {
     pub dir: PathBuf,
     /// The model description.
     pub md: ModelDescription,
-    pub(crate) api: fmi2_import::Api,
+    pub(crate) api: Api,
+}
+
+/// The function table of the binary, by FMI version.
+pub(crate) enum Api {
+    /// FMI 2.0.
+    V2(fmi2_import::Api),
+    /// FMI 3.0.
+    V3(fmi3_import::Api),
 }
 
 impl std::fmt::Debug for Fmu {
@@ -51,7 +62,11 @@ impl Fmu {
         let xml_path = dir.join("modelDescription.xml");
         let xml = std::fs::read_to_string(&xml_path).map_err(|e| Error::io(&xml_path, e))?;
         let md = ModelDescription::parse(&xml, &name)?;
-        let lib = dir.join("binaries").join(platform_dir()).join(format!(
+        let platform = match md.fmi_version {
+            FmiVersion::V2 => platform_dir(),
+            FmiVersion::V3 => platform_tuple(),
+        };
+        let lib = dir.join("binaries").join(platform).join(format!(
             "{}{}",
             md.model_identifier,
             std::env::consts::DLL_SUFFIX
@@ -60,23 +75,35 @@ impl Fmu {
             return Err(Error::Load {
                 fmu: name,
                 lib,
-                msg: format!(
-                    "the archive has no binary for this platform ({})",
-                    platform_dir()
-                ),
+                msg: format!("the archive has no binary for this platform ({platform})"),
             });
         }
-        let api = fmi2_import::Api::load(&lib).map_err(|msg| Error::Load {
+        let load_err = |msg: String| Error::Load {
             fmu: name.clone(),
             lib: lib.clone(),
             msg,
-        })?;
-        let version = api.version();
-        if !version.starts_with("2.") {
+        };
+        let (api, version, expected) = match md.fmi_version {
+            FmiVersion::V2 => {
+                let a = fmi2_import::Api::load(&lib).map_err(load_err)?;
+                let v = a.version();
+                (Api::V2(a), v, "2.")
+            }
+            FmiVersion::V3 => {
+                let a = fmi3_import::Api::load(&lib).map_err(load_err)?;
+                let v = a.version();
+                (Api::V3(a), v, "3.")
+            }
+        };
+        if !version.starts_with(expected) {
+            let call = match md.fmi_version {
+                FmiVersion::V2 => "fmi2GetVersion",
+                FmiVersion::V3 => "fmi3GetVersion",
+            };
             return Err(Error::Load {
                 fmu: name,
                 lib,
-                msg: format!("fmi2GetVersion returned '{version}', expected 2.0"),
+                msg: format!("{call} returned '{version}', expected {}", md.fmi_version),
             });
         }
         Ok(Arc::new(Fmu {
@@ -86,6 +113,14 @@ impl Fmu {
             md,
             api,
         }))
+    }
+
+    /// The unpacked `resources/` directory as a path with a trailing separator (the FMI 3.0
+    /// `resourcePath`).
+    pub fn resource_path(&self) -> String {
+        let mut s = self.dir.join("resources").to_string_lossy().into_owned();
+        s.push(std::path::MAIN_SEPARATOR);
+        s
     }
 
     /// `file://` URI of the unpacked `resources/` directory.
@@ -109,6 +144,7 @@ impl Fmu {
         let md = &self.md;
         let mut s = String::new();
         s.push_str(&format!("{} ({})\n", self.name, self.path.display()));
+        s.push_str(&format!("  fmi:        {}\n", md.fmi_version));
         s.push_str(&format!("  model:      {}\n", md.model_name));
         if let Some(d) = &md.description {
             s.push_str(&format!("  about:      {d}\n"));
@@ -154,7 +190,44 @@ impl Fmu {
     }
 }
 
-/// `binaries/<platform>` for the running platform.
+/// The FMI 3.0 `binaries/<platform tuple>` directory for the running platform
+/// (`x86_64-linux`, `aarch64-darwin`, `x86_64-windows`, ...).
+pub fn platform_tuple() -> &'static str {
+    match (std::env::consts::ARCH, std::env::consts::OS) {
+        ("x86_64", "linux") => "x86_64-linux",
+        ("x86", "linux") => "x86-linux",
+        ("aarch64", "linux") => "aarch64-linux",
+        ("x86_64", "macos") => "x86_64-darwin",
+        ("aarch64", "macos") => "aarch64-darwin",
+        ("x86_64", "windows") => "x86_64-windows",
+        ("x86", "windows") => "x86-windows",
+        _ => "x86_64-linux",
+    }
+}
+
+/// The FMU a script asks for as `path`, in FMI version `fmi` (2 or 3): FMI 3.0 picks the
+/// sibling `fmi3/<name>.fmu` of `<dir>/<name>.fmu` (the layout `cargo xtask dist` writes),
+/// FMI 2.0 the path itself. A path already inside an `fmi3/` directory is kept.
+pub fn versioned_path(path: &Path, fmi: u32) -> Result<PathBuf> {
+    match fmi {
+        2 => Ok(path.to_owned()),
+        3 => {
+            let parent = path.parent().unwrap_or(Path::new(""));
+            if parent.file_name().is_some_and(|d| d == "fmi3") {
+                return Ok(path.to_owned());
+            }
+            let file = path
+                .file_name()
+                .ok_or_else(|| Error::Config(format!("'{}' names no FMU file", path.display())))?;
+            Ok(parent.join("fmi3").join(file))
+        }
+        other => Err(Error::Config(format!(
+            "fmi = {other}: the FMI version must be 2 or 3"
+        ))),
+    }
+}
+
+/// `binaries/<platform>` (FMI 2.0) for the running platform.
 pub fn platform_dir() -> &'static str {
     match (std::env::consts::OS, std::env::consts::ARCH) {
         ("linux", "x86_64") => "linux64",

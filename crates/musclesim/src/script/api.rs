@@ -220,7 +220,16 @@ fn register_misc(e: &mut Engine, ctx: &Arc<Ctx>) {
 fn register_fmu(e: &mut Engine, ctx: &Arc<Ctx>) {
     let c = ctx.clone();
     e.register_fn("fmu", move |path: &str| -> RhaiResult<FmuRef> {
-        let full = c.resolve_input(path);
+        // `--set fmi=3` loads the FMI 3.0 build of every FMU (dist/fmi3/<name>.fmu).
+        if let Ok(mut read) = c.params_read.lock() {
+            read.insert("fmi".to_owned());
+        }
+        let fmi = c.opts.params.get("fmi").map_or(Ok(2), |v| {
+            v.trim().parse::<u32>().map_err(|_| {
+                crate::error::Error::Config(format!("fmi = {v}: the FMI version must be 2 or 3"))
+            })
+        });
+        let full = lift(fmi.and_then(|v| crate::fmu::versioned_path(&c.resolve_input(path), v)))?;
         if let Ok(cache) = c.fmus.lock() {
             if let Some((_, f)) = cache.iter().find(|(p, _)| *p == full) {
                 return Ok(FmuRef(f.clone()));
