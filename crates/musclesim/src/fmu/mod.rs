@@ -238,3 +238,25 @@ pub fn platform_dir() -> &'static str {
         _ => "linux64",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn versioned_path_picks_the_fmi3_sibling() {
+        let p = Path::new("dist/mtu.fmu");
+        assert_eq!(
+            versioned_path(p, 2).ok(),
+            Some(PathBuf::from("dist/mtu.fmu"))
+        );
+        assert_eq!(
+            versioned_path(p, 3).ok(),
+            Some(PathBuf::from("dist/fmi3/mtu.fmu"))
+        );
+        let q = Path::new("dist/fmi3/mtu.fmu");
+        assert_eq!(versioned_path(q, 3).ok(), Some(q.to_owned()));
+        let e = versioned_path(p, 1).err().map(|e| e.to_string());
+        assert!(e.is_some_and(|e| e.contains("must be 2 or 3")));
+    }
+}
