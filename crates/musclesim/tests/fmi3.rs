@@ -7,7 +7,7 @@ mod common;
 
 use std::path::Path;
 
-use musclesim::fmu::{FmiVersion, Fmu, Instance, Value};
+use musclesim::fmu::{Causality, FmiVersion, Fmu, Instance, Value};
 use musclesim::script::{self, ScriptOptions};
 
 fn dist3(name: &str) -> std::path::PathBuf {
@@ -38,6 +38,8 @@ fn fmi3_oscillator_description_matches_its_fmi2_build() {
         let mut v: Vec<_> =
             f.md.variables
                 .iter()
+                // FMI 3.0 declares the independent variable (time) explicitly.
+                .filter(|v| v.causality != Causality::Independent)
                 .map(|v| {
                     (
                         v.name.clone(),
@@ -53,7 +55,16 @@ fn fmi3_oscillator_description_matches_its_fmi2_build() {
         v.sort_by(|a, b| a.0.cmp(&b.0));
         v
     };
-    assert_eq!(key(&f3), key(&f2));
+    let (k3, k2) = (key(&f3), key(&f2));
+    assert_eq!(k3.len(), k2.len());
+    for (a, b) in k3.iter().zip(&k2) {
+        assert_eq!(a, b);
+    }
+    assert!(f3
+        .md
+        .variables
+        .iter()
+        .any(|v| v.name == "time" && v.causality == Causality::Independent));
     let info = f3.summary();
     assert!(info.contains("fmi:        3.0"), "{info}");
     assert!(info.contains("stiffness"), "{info}");
@@ -139,6 +150,9 @@ fn fmi3_import_reports_refused_values_with_fmi3_call_names() {
     let msg = e.to_string();
     assert!(msg.contains("fmi3Set (mass)"), "{msg}");
     assert!(msg.contains("fmi3Error"), "{msg}");
+    // After fmi3Error the instance is only freed; a fresh one reports a type mismatch.
+    drop(inst);
+    let mut inst = Instance::new(f.clone(), "osc", false).expect("instantiate");
     let e = inst
         .set_value(&mass, &Value::Boolean(true))
         .expect_err("type mismatch");

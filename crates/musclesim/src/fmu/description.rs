@@ -219,6 +219,42 @@ fn default_initial(c: Causality, v: Variability) -> Initial {
     }
 }
 
+/// Attributes of FMI 3.0 variables that `fmi-schema` 0.8 does not declare and refuses
+/// (its variable elements are strict); the master only displays them, so they are removed
+/// before parsing.
+const DISPLAY_ONLY_ATTRIBUTES: &[&str] = &[
+    "unit",
+    "displayUnit",
+    "quantity",
+    "relativeQuantity",
+    "unbounded",
+    "nominal",
+];
+
+/// `xml` without the attributes `names` (` name="..."`, matched with the leading space, so
+/// element names and other attributes ending in the same letters are kept).
+fn strip_attributes(xml: &str, names: &[&str]) -> String {
+    let mut out = String::with_capacity(xml.len());
+    let mut rest = xml;
+    'outer: while !rest.is_empty() {
+        for n in names {
+            let pat = format!(" {n}=\"");
+            if let Some(tail) = rest.strip_prefix(pat.as_str()) {
+                if let Some(end) = tail.find('"') {
+                    rest = &tail[end + 1..];
+                    continue 'outer;
+                }
+            }
+        }
+        let mut chars = rest.chars();
+        if let Some(c) = chars.next() {
+            out.push(c);
+        }
+        rest = chars.as_str();
+    }
+    out
+}
+
 /// Parse an FMI 3.0 Co-Simulation model description into the same structure as FMI 2.0:
 /// `Float64` is Real, `Int32` Integer, `Boolean` and `String` themselves (the types the
 /// master reads and sets); a variable of another type or an array variable is refused with
@@ -228,7 +264,9 @@ fn parse3(xml: &str, fmu: &str) -> Result<ModelDescription> {
         fmu: fmu.to_owned(),
         msg,
     };
-    let md: Fmi3ModelDescription = fmi_schema::deserialize(xml).map_err(|e| err(e.to_string()))?;
+    let stripped = strip_attributes(xml, DISPLAY_ONLY_ATTRIBUTES);
+    let md: Fmi3ModelDescription =
+        fmi_schema::deserialize(&stripped).map_err(|e| err(e.to_string()))?;
     let cs = md
         .co_simulation
         .as_ref()
