@@ -7,7 +7,15 @@ use std::sync::Mutex;
 
 use fmi2_import::{fmi2_import_logger, Api, Complete, LoggerEnv, COMPLETE_FUNCTION_NAMES};
 
-type Got = Mutex<Vec<(Option<String>, c_int, Option<String>, Option<String>, String)>>;
+type Got = Mutex<
+    Vec<(
+        Option<String>,
+        c_int,
+        Option<String>,
+        Option<String>,
+        String,
+    )>,
+>;
 
 fn text(p: *const c_char) -> Option<String> {
     // SAFETY: the logger passes NUL-terminated strings or NULL.

@@ -1,12 +1,10 @@
 //! Parameter sets: presets as data, geometric scaling (Table 2.2), and validation errors
 //! that name the field and the allowed range.
 
+use approx::assert_relative_eq;
+
 use muscle::chain::{Chain, EndCondition, Motion};
 use muscle::params::{MuscleParams, OscillatorParams, PRESETS};
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
 
 #[test]
 fn presets_load_and_match_the_thesis_tables() {
@@ -16,9 +14,9 @@ fn presets_load_and_match_the_thesis_tables() {
     // Table 2.1 root bundle.
     let fast = MuscleParams::preset("fibre_bundle_fast").unwrap();
     let d = fast.derived();
-    assert!(rel(d.area, 3.1416e-8) < 1e-4);
-    assert!(rel(d.f0, 7.069e-3) < 1e-3);
-    assert!(rel(d.mass, 6.66e-7) < 1e-3);
+    assert_relative_eq!(d.area, 3.1416e-8, max_relative = 1e-4);
+    assert_relative_eq!(d.f0, 7.069e-3, max_relative = 1e-3);
+    assert_relative_eq!(d.mass, 6.66e-7, max_relative = 1e-3);
     assert_eq!(
         fast,
         MuscleParams::default(),
@@ -29,8 +27,8 @@ fn presets_load_and_match_the_thesis_tables() {
     // Table 4.1 rat plantaris.
     let rat = MuscleParams::preset("rat_plantaris").unwrap();
     let d = rat.derived();
-    assert!(rel(d.mass, 5.71e-4) < 1e-9, "{}", d.mass);
-    assert!(rel(d.f0, 4.89) < 1e-9, "{}", d.f0);
+    assert_relative_eq!(d.mass, 5.71e-4, max_relative = 1e-9);
+    assert_relative_eq!(d.f0, 4.89, max_relative = 1e-9);
     assert_eq!(
         (rat.tau_act, rat.beta, rat.max_strain_rate, rat.n_masses),
         (0.033, 0.6, 5.0, 16)
@@ -45,18 +43,22 @@ fn geometric_scaling_follows_table_2_2() {
     p.scale = 7.0;
     let d7 = p.derived();
     let l7 = OscillatorParams::default().load(&p);
-    assert!(rel(d7.l0 / d1.l0, 7.0) < 1e-14);
-    assert!(rel(d7.f0 / d1.f0, 49.0) < 1e-14);
-    assert!(rel(d7.mass / d1.mass, 343.0) < 1e-14);
+    assert_relative_eq!(d7.l0 / d1.l0, 7.0, max_relative = 1e-14);
+    assert_relative_eq!(d7.f0 / d1.f0, 49.0, max_relative = 1e-14);
+    assert_relative_eq!(d7.mass / d1.mass, 343.0, max_relative = 1e-14);
     // Oscillator m, k, b ~ s and x0 ~ s (spec section 4), critically damped.
-    assert!(rel(l7.mass / l1.mass, 7.0) < 1e-14);
-    assert!(rel(l7.stiffness / l1.stiffness, 7.0) < 1e-14);
-    assert!(rel(l7.damping / l1.damping, 7.0) < 1e-14);
-    assert!(rel(l7.rest_length / l1.rest_length, 7.0) < 1e-14);
-    assert!(rel(l1.damping, 2.0 * (l1.mass * l1.stiffness).sqrt()) < 1e-14);
+    assert_relative_eq!(l7.mass / l1.mass, 7.0, max_relative = 1e-14);
+    assert_relative_eq!(l7.stiffness / l1.stiffness, 7.0, max_relative = 1e-14);
+    assert_relative_eq!(l7.damping / l1.damping, 7.0, max_relative = 1e-14);
+    assert_relative_eq!(l7.rest_length / l1.rest_length, 7.0, max_relative = 1e-14);
+    assert_relative_eq!(
+        l1.damping,
+        2.0 * (l1.mass * l1.stiffness).sqrt(),
+        max_relative = 1e-14
+    );
     // Table 2.3 values at the root: m = c2 F0, x0 = c3 l0.
-    assert!(rel(l1.mass, 0.789365 * d1.f0) < 1e-14);
-    assert!(rel(l1.rest_length, 1.30615 * 0.02) < 1e-14);
+    assert_relative_eq!(l1.mass, 0.789365 * d1.f0, max_relative = 1e-14);
+    assert_relative_eq!(l1.rest_length, 1.30615 * 0.02, max_relative = 1e-14);
 }
 
 fn expect_err(p: &MuscleParams, field: &str, words: &str) {

@@ -11,6 +11,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use approx::relative_eq;
 use common::num;
 use muscle::analysis::{run_cycles, theoretical_max_power, CycleOptions, CycleSummary};
 use muscle::chain::{Chain, EndCondition};
@@ -76,26 +77,24 @@ fn library(preset: &str, n_masses: usize, scale: f64, history: bool) -> CycleSum
     run.last
 }
 
-/// Relative difference.
-fn rel(a: f64, b: f64) -> f64 {
-    (a / b - 1.0).abs()
-}
-
 #[test]
 fn control_condition_matches_thesis_and_library() {
     let p = control("P_star_W_per_kg");
-    assert!((p / 42.0 - 1.0).abs() <= 0.02, "control P* {p} vs 42 W/kg");
+    assert!(
+        relative_eq!(p, 42.0, max_relative = 0.02),
+        "control P* {p} vs 42 W/kg"
+    );
     // The co-simulation against the monolithic library solution of the same condition
     // (docs/master.md: P* within 0.01 % at the default coupling settings).
     let lib = library("fibre_bundle_fast", 0, 1.0, false);
     assert!(
-        rel(p, lib.p_star) < 1e-4,
+        relative_eq!(p, lib.p_star, max_relative = 1e-4),
         "control P* {p} vs the library's {}",
         lib.p_star
     );
     let stress = control("peak_stress_sigma0");
     assert!(
-        rel(stress, lib.peak_stress) < 2e-3,
+        relative_eq!(stress, lib.peak_stress, max_relative = 2e-3),
         "peak stress {stress} vs the library's {}",
         lib.peak_stress
     );
@@ -103,7 +102,7 @@ fn control_condition_matches_thesis_and_library() {
     // over its own steps: equal to well under 1 %.
     let v = control("peak_shortening_velocity_v0");
     assert!(
-        rel(v, lib.peak_shortening_velocity) < 5e-3,
+        relative_eq!(v, lib.peak_shortening_velocity, max_relative = 5e-3),
         "peak shortening velocity {v} vs the library's {}",
         lib.peak_shortening_velocity
     );
@@ -113,7 +112,7 @@ fn control_condition_matches_thesis_and_library() {
     let params = MuscleParams::preset("fibre_bundle_fast").expect("preset");
     let (lib_pmax, _) = theoretical_max_power(&params, &MuscleCurves::default());
     assert!(
-        rel(pmax, lib_pmax) < 1e-6,
+        relative_eq!(pmax, lib_pmax, max_relative = 1e-6),
         "theoretical maximum {pmax} vs the library's {lib_pmax}"
     );
 }
