@@ -189,7 +189,9 @@ mod tests {
             parse_csv(&bad),
             Err(StatsError::Parse { line: 2, .. })
         ));
-        let sleeping = parse_csv(&format!("{CSV_HEADER}\n67,active,0,0.05,1\n67,sleeping,85,0.05,1\n"));
+        let sleeping = parse_csv(&format!(
+            "{CSV_HEADER}\n67,active,0,0.05,1\n67,sleeping,85,0.05,1\n"
+        ));
         match sleeping {
             Err(StatsError::Parse { line: 3, message }) => {
                 assert!(message.contains("sleeping"), "{message}")

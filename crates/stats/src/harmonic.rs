@@ -41,7 +41,7 @@ impl Fourier3 {
         let r = qr.r();
         let scale = r.diagonal().amax();
         let tiny = n as f64 * f64::EPSILON * scale;
-        if !(scale > 0.0) || r.diagonal().iter().any(|d| d.abs() <= tiny) {
+        if scale.is_nan() || scale <= 0.0 || r.diagonal().iter().any(|d| d.abs() <= tiny) {
             return None;
         }
         let qtx = qr.q().transpose() * rhs;
