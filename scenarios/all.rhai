@@ -1,8 +1,9 @@
 //! The main job: runs every chapter scenario and assembles the reproduction report docs/reproduction.md
 //
 // Each chapter script scenarios/chN.rhai writes out_dir()/chN/section.md, its CSVs and its
-// SVG plots. This script runs the ones that exist (in chapter order), collects their
-// comparison tables into a summary of all verdicts, and writes
+// SVG plots, and records its comparisons with the thesis (record_verdicts / record_verdict).
+// This script runs the ones that exist (in chapter order), collects the verdicts that
+// run_scenario returns into a summary of all verdicts, and writes
 //   out_dir()/reproduction.md        always;
 //   docs/reproduction.md             (full run only) the same text, links into docs/reproduction/;
 //   docs/reproduction/chN/*          (full run only) the chapters' plots and CSVs;
@@ -17,8 +18,9 @@ let chapters = [
     #{ n: 6, title: "Chapter 6: metabolic cost, efficiency and the tendon" }
 ];
 
-// Rows of the first Markdown table in `md` whose header has a 'verdict' column:
-// arrays [quantity, thesis, ours, verdict].
+// Rows of the first Markdown table in `md` whose header has a 'verdict' column, as verdicts
+// #{ quantity, thesis, ours, verdict, ok }. Only for the Chapter 5 default-mesh section that an
+// earlier on-demand run published: that run's verdicts exist only in its text.
 fn verdict_rows(md) {
     let rows = [];
     let cols = [];
@@ -47,7 +49,8 @@ fn verdict_rows(md) {
                 }
             } else if !l.starts_with("|-") && !l.starts_with("| -") && !l.starts_with("|--") {
                 let get = |i| if i >= 0 && i < cells.len() { cells[i] } else { "" };
-                rows.push([get.call(cols[0]), get.call(cols[1]), get.call(cols[2]), get.call(cols[3])]);
+                rows.push(#{ quantity: get.call(cols[0]), thesis: get.call(cols[1]), ours: get.call(cols[2]),
+                             verdict: get.call(cols[3]), ok: verdict_ok(get.call(cols[3])) });
             }
         } else if in_table {
             done = true;
@@ -115,11 +118,11 @@ for ch in chapters {
         timings.add([`${ch.n} (split)`, "", read_output(`${dir}/timing.txt`)]);
     }
     let md = read_output(`${dir}/section.md`);
-    let rows = verdict_rows(md);
+    let rows = r.verdicts;
     let n_ok = 0;
     for row in rows {
-        if verdict_ok(row[3]) { n_ok += 1; }
-        summary.add([`${ch.n}`, row[0], row[1], row[2], row[3]]);
+        if row.ok { n_ok += 1; }
+        summary.add([`${ch.n}`, row.quantity, row.thesis, row.ours, row.verdict]);
     }
     let n_bad = rows.len() - n_ok;
     counts.add([`${ch.n}`, "reproduced", rows.len(), n_ok, n_bad]);
@@ -144,8 +147,8 @@ for ch in chapters {
         let rows = verdict_rows(md);
         let n_ok = 0;
         for row in rows {
-            if verdict_ok(row[3]) { n_ok += 1; }
-            summary.add(["5 (default mesh)", row[0], row[1], row[2], row[3]]);
+            if row.ok { n_ok += 1; }
+            summary.add(["5 (default mesh)", row.quantity, row.thesis, row.ours, row.verdict]);
         }
         counts.add(["5 (default mesh)", "reproduced (on-demand run)", rows.len(), n_ok, rows.len() - n_ok]);
         body += "### Chapter 5 at the default mesh\n\n";

@@ -10,9 +10,10 @@
 
 // ---------------------------------------------------------------- helpers
 
-// Table 2.3 of the thesis.
+// Table 2.3 of the thesis (data/thesis.toml).
 fn table23() {
-    #{ duty: 0.528821, f_d: 0.859938, c1: 1.0941, c2: 0.789365, c3: 1.30615 }
+    #{ duty: thesis("table_2_3.duty"), f_d: thesis("table_2_3.f_d"), c1: thesis("table_2_3.c1"),
+       c2: thesis("table_2_3.c2"), c3: thesis("table_2_3.c3") }
 }
 
 // Macro step: 1 ms, at least 400 steps per cycle.
@@ -364,12 +365,15 @@ cmp.add(["u_max = 1: primarily ascending limb/plateau (share of positive work at
 cmp.add(["u_max = 0.1: primarily descending limb (share of positive work at l < l0, largest over 12 runs)", "descending",
          fmt(share_lo, 3), "-", yes_no(lo_ok)]);
 cmp.add(["every grid run reached steady state", "steady state", if all_steady { "24/24" } else { "not all" }, "-", yes_no(all_steady)]);
-cmp.add(["P* with Table 2.3 parameters (fast, u_max 1, f 1 Hz) (W/kg)", "42 (Ch. 3)",
-         fmt(ctl.p_star, 2), `${fmt(100.0 * (ctl.p_star / 42.0 - 1.0), 1)} %`,
-         yes_no((ctl.p_star / 42.0 - 1.0).abs() <= 0.02)]);
+let p_ctl = thesis("ch3.control_p_star");
+cmp.add(["P* with Table 2.3 parameters (fast, u_max 1, f 1 Hz) (W/kg)", `${fmt(p_ctl, 0)} (Ch. 3)`,
+         fmt(ctl.p_star, 2), `${fmt(100.0 * (ctl.p_star / p_ctl - 1.0), 1)} %`,
+         yes_no(verdict(p_ctl, ctl.p_star, "control"))]);
 cmp.add(["re-run optimisation: P* at the optimum found (W/kg)", "Table 2.3 is the optimum",
          fmt(opt_cyc.p_star, 2), `${fmt(gain, 2)} % vs Table 2.3`,
          if gain <= 2.0 { "matches (Table 2.3 is (near) optimal in our model)" } else { "MISMATCH (see diagnosis)" }]);
+
+record_verdicts(cmp);
 
 let ordr = table(["f (Hz)", "u_max", "P* fast", "P* slow", "fast/slow"]);
 for o in order_rows { ordr.add([fmt(o[0], 1), fmt(o[1], 1), fmt(o[2], 3), fmt(o[3], 3), fmt(o[4], 3)]); }

@@ -7,8 +7,10 @@
 
 // ---------------------------------------------------------------- helpers
 
+// Table 2.3 of the thesis (data/thesis.toml).
 fn table23() {
-    #{ duty: 0.528821, f_d: 0.859938, c1: 1.0941, c2: 0.789365, c3: 1.30615 }
+    #{ duty: thesis("table_2_3.duty"), f_d: thesis("table_2_3.f_d"), c1: thesis("table_2_3.c1"),
+       c2: thesis("table_2_3.c2"), c3: thesis("table_2_3.c3") }
 }
 
 fn step_for(f) {
@@ -55,17 +57,11 @@ fn point(preset, n, s, f, u, duty, history) {
 }
 
 // The spec's tolerance for a reproduced reduction (section 9): same sign and within
-// max(2 percentage points, 30 % of the thesis value).
-fn reduction_ok(ours, thesis) {
-    let tol = 0.3 * thesis.abs();
-    if tol < 2.0 { tol = 2.0; }
-    (ours * thesis > 0.0) && (ours - thesis).abs() <= tol
-}
+// max(2 percentage points, 30 % of the thesis value) (rule "reduction" of data/thesis.toml).
+fn reduction_ok(ours, t) { verdict(t, ours, "reduction") }
 
-// Absolute values: within 10 % of the thesis (our choice; the spec gives no tolerance).
-fn value_ok(ours, thesis) {
-    ((ours - thesis) / thesis).abs() <= 0.10
-}
+// Absolute values: within 10 % of the thesis (rule "value": our choice; the spec gives none).
+fn value_ok(ours, t) { verdict(t, ours, "value") }
 
 fn verdict(b) {
     if b { "matches" } else { "MISMATCH" }
@@ -247,7 +243,8 @@ for preset in [fast, slow] {
     pts.push(point(preset, 16, 100.0, 1.0, 1.0, t23.duty, false));
 }
 // The root model at the thesis's optimal D (full run only): how flat is P*(D)?
-let thesis_d = if quick { [] } else { [[fast, 0.5, 0.52], [fast, 8.0, 0.31], [slow, 0.5, 0.55], [slow, 8.0, 0.29]] };
+let thesis_d = if quick { [] } else { [[fast, 0.5, thesis("ch3.duty_fast_0_5hz")], [fast, 8.0, thesis("ch3.duty_fast_8hz")],
+                                      [slow, 0.5, thesis("ch3.duty_slow_0_5hz")], [slow, 8.0, thesis("ch3.duty_slow_8hz")]] };
 for t in thesis_d { pts.push(point(t[0], 0, 1.0, t[1], 1.0, t[2], false)); }
 // Sensitivity of the s = 100 mass effect to D (full run only).
 let d_scan = if quick { [] } else { [0.30, 0.35, 0.40, 0.45, 0.50, 0.55, 0.60] };
@@ -370,7 +367,7 @@ for preset in [fast, slow] {
     for f in freqs { ys.push(duty_of(duty_res, preset, f)); }
     series.push(#{ name: `optimal D, ${fibre_name(preset)} (ours)`, x: freqs, y: ys, points: true });
 }
-series.push(#{ name: "thesis, fast (0.5 and 8 Hz)", x: [0.5, 8.0], y: [0.52, 0.31], points: true });
+series.push(#{ name: "thesis, fast (0.5 and 8 Hz)", x: [0.5, 8.0], y: [thesis("ch3.duty_fast_0_5hz"), thesis("ch3.duty_fast_8hz")], points: true });
 series.push(#{ name: "thesis, slow (0.5 and 8 Hz)", x: [0.5, 8.0], y: [0.55, 0.29], points: true });
 plot("ch3/optimal_duty.svg", #{ title: "Optimal duty cycle vs frequency (root model, u_max = 1)",
     x_label: "f (Hz)", y_label: "D", series: series });
@@ -392,7 +389,7 @@ for preset in [fast, slow] {
     for s in scales { ys.push(effect(sweep, preset, 16, s, 1.0, 1.0, false, duty_of(duty_res, preset, 1.0))); }
     series.push(#{ name: `${fibre_name(preset)}, f = 1 Hz, u_max = 1`, x: scales.map(|s| s.log()), y: ys, points: true });
 }
-series.push(#{ name: "thesis at s = 100 (fast -12 %, slow -4 %)", x: [2.0, 2.0], y: [-12.0, -4.0], points: true });
+series.push(#{ name: "thesis at s = 100 (fast -12 %, slow -4 %)", x: [2.0, 2.0], y: [thesis("ch3.mass_s100_fast"), thesis("ch3.mass_s100_slow")], points: true });
 plot("ch3/mass_effect_vs_scale.svg", #{ title: "Mass effect vs scale (Figure 3.6 style)",
     x_label: "log10 s", y_label: "change of W* vs root (%)", series: series });
 
@@ -417,45 +414,52 @@ let d_f8 = duty_of(duty_res, fast, freqs[freqs.len() - 1]);
 let d_s05 = duty_of(duty_res, slow, freqs[0]);
 let d_s8 = duty_of(duty_res, slow, freqs[freqs.len() - 1]);
 
+// The thesis's values (data/thesis.toml).
+let T = #{
+    p: thesis("ch3.control_p_star"), v: thesis("ch3.peak_velocity"), stress: thesis("ch3.peak_stress"),
+    p_max: thesis("ch3.p_star_theory"), mass_fast: thesis("ch3.mass_s100_fast"),
+    mass_slow: thesis("ch3.mass_s100_slow"), hist: thesis("ch3.history_control")
+};
+fn duty_row(q, t, ours) { [q, fmt(t, 2), fmt(ours, 3), fmt(ours - t, 3), verdict(verdict(t, ours, "duty"))] }
 let cmp = table(["quantity", "thesis", "ours", "difference", "verdict"]);
-cmp.add(["control P* (root, fast, f 1 Hz, u_max 1, Table 2.3) (W/kg)", "42", fmt(ctl.p_star, 2),
-         rel(ctl.p_star, 42.0), verdict(((ctl.p_star / 42.0) - 1.0).abs() <= 0.02)]);
-cmp.add(["control peak shortening velocity (v0 = l0 edot0)", "0.11", fmt(peak_v, 3),
-         rel(peak_v, 0.11), verdict(value_ok(peak_v, 0.11))]);
-cmp.add(["control peak stress (sigma0)", "0.66", fmt(peak_stress, 3), rel(peak_stress, 0.66),
-         verdict(value_ok(peak_stress, 0.66))]);
-cmp.add(["theoretical maximum P* (Weis-Fogh & Alexander) (W/kg)", "92", fmt(p_theory, 1),
-         rel(p_theory, 92.0), verdict(value_ok(p_theory, 92.0))]);
+cmp.add(["control P* (root, fast, f 1 Hz, u_max 1, Table 2.3) (W/kg)", fmt(T.p, 0), fmt(ctl.p_star, 2),
+         rel(ctl.p_star, T.p), verdict(verdict(T.p, ctl.p_star, "control"))]);
+cmp.add(["control peak shortening velocity (v0 = l0 edot0)", fmt(T.v, 2), fmt(peak_v, 3),
+         rel(peak_v, T.v), verdict(value_ok(peak_v, T.v))]);
+cmp.add(["control peak stress (sigma0)", fmt(T.stress, 2), fmt(peak_stress, 3), rel(peak_stress, T.stress),
+         verdict(value_ok(peak_stress, T.stress))]);
+cmp.add(["theoretical maximum P* (Weis-Fogh & Alexander) (W/kg)", fmt(T.p_max, 0), fmt(p_theory, 1),
+         rel(p_theory, T.p_max), verdict(value_ok(p_theory, T.p_max))]);
 if !quick {
-    cmp.add(["optimal D at 0.5 Hz, fast", "0.52", fmt(d_f05, 3), fmt(d_f05 - 0.52, 3), verdict((d_f05 - 0.52).abs() <= 0.05)]);
-    cmp.add(["optimal D at 8 Hz, fast", "0.31", fmt(d_f8, 3), fmt(d_f8 - 0.31, 3), verdict((d_f8 - 0.31).abs() <= 0.05)]);
-    cmp.add(["optimal D at 0.5 Hz, slow", "0.55", fmt(d_s05, 3), fmt(d_s05 - 0.55, 3), verdict((d_s05 - 0.55).abs() <= 0.05)]);
-    cmp.add(["optimal D at 8 Hz, slow", "0.29", fmt(d_s8, 3), fmt(d_s8 - 0.29, 3), verdict((d_s8 - 0.29).abs() <= 0.05)]);
+    cmp.add(duty_row("optimal D at 0.5 Hz, fast", thesis("ch3.duty_fast_0_5hz"), d_f05));
+    cmp.add(duty_row("optimal D at 8 Hz, fast", thesis("ch3.duty_fast_8hz"), d_f8));
+    cmp.add(duty_row("optimal D at 0.5 Hz, slow", thesis("ch3.duty_slow_0_5hz"), d_s05));
+    cmp.add(duty_row("optimal D at 8 Hz, slow", thesis("ch3.duty_slow_8hz"), d_s8));
 }
-cmp.add(["optimal D at 1 Hz, fast (Table 2.3: 0.529)", "0.529", fmt(d_fast1, 3), fmt(d_fast1 - 0.528821, 3),
-         verdict((d_fast1 - 0.528821).abs() <= 0.05)]);
-cmp.add(["mass model s = 100, fast: change of W* and P* (re-optimised D)", "-12 %", pct(mass_fast),
-         pp(mass_fast, -12.0), verdict(reduction_ok(mass_fast, -12.0))]);
-cmp.add(["mass model s = 100, slow: change of W* and P* (re-optimised D)", "-4 %", pct(mass_slow),
-         pp(mass_slow, -4.0), verdict(reduction_ok(mass_slow, -4.0))]);
-cmp.add(["mass model s = 100, fast: change of W* (Table 2.3's D = 0.529)", "-12 %", pct(mass_fast_t23),
-         pp(mass_fast_t23, -12.0), verdict(reduction_ok(mass_fast_t23, -12.0))]);
-cmp.add(["mass model s = 100, slow: change of W* (Table 2.3's D = 0.529)", "-4 %", pct(mass_slow_t23),
-         pp(mass_slow_t23, -4.0), verdict(reduction_ok(mass_slow_t23, -4.0))]);
+cmp.add([`optimal D at 1 Hz, fast (Table 2.3: ${fmt(t23.duty, 3)})`, fmt(t23.duty, 3), fmt(d_fast1, 3), fmt(d_fast1 - t23.duty, 3),
+         verdict(verdict(t23.duty, d_fast1, "duty"))]);
+cmp.add(["mass model s = 100, fast: change of W* and P* (re-optimised D)", `${fmt(T.mass_fast, 0)} %`, pct(mass_fast),
+         pp(mass_fast, T.mass_fast), verdict(reduction_ok(mass_fast, T.mass_fast))]);
+cmp.add(["mass model s = 100, slow: change of W* and P* (re-optimised D)", `${fmt(T.mass_slow, 0)} %`, pct(mass_slow),
+         pp(mass_slow, T.mass_slow), verdict(reduction_ok(mass_slow, T.mass_slow))]);
+cmp.add(["mass model s = 100, fast: change of W* (Table 2.3's D = 0.529)", `${fmt(T.mass_fast, 0)} %`, pct(mass_fast_t23),
+         pp(mass_fast_t23, T.mass_fast), verdict(reduction_ok(mass_fast_t23, T.mass_fast))]);
+cmp.add(["mass model s = 100, slow: change of W* (Table 2.3's D = 0.529)", `${fmt(T.mass_slow, 0)} %`, pct(mass_slow_t23),
+         pp(mass_slow_t23, T.mass_slow), verdict(reduction_ok(mass_slow_t23, T.mass_slow))]);
 if !quick {
-    cmp.add(["mass model s = 100, fast: best P* vs best root P* (each at its own optimal D)", "-12 %", pct(own_fast),
-             pp(own_fast, -12.0), verdict(reduction_ok(own_fast, -12.0))]);
-    cmp.add(["mass model s = 100, slow: best P* vs best root P* (each at its own optimal D)", "-4 %", pct(own_slow),
-             pp(own_slow, -4.0), verdict(reduction_ok(own_slow, -4.0))]);
+    cmp.add(["mass model s = 100, fast: best P* vs best root P* (each at its own optimal D)", `${fmt(T.mass_fast, 0)} %`, pct(own_fast),
+             pp(own_fast, T.mass_fast), verdict(reduction_ok(own_fast, T.mass_fast))]);
+    cmp.add(["mass model s = 100, slow: best P* vs best root P* (each at its own optimal D)", `${fmt(T.mass_slow, 0)} %`, pct(own_slow),
+             pp(own_slow, T.mass_slow), verdict(reduction_ok(own_slow, T.mass_slow))]);
 }
 cmp.add(["mass effect at s = 100 larger for fast than slow", "fast > slow",
          `${fmt(mass_fast, 1)} vs ${fmt(mass_slow, 1)} %`, "-", verdict(mass_fast < mass_slow)]);
 cmp.add(["mass model s = 1 (0.67 mg): change of W*, fast / slow", "negligible",
          `${fmt(mass1_fast, 3)} / ${fmt(mass1_slow, 3)} %`, "-", verdict(mass1_fast.abs() < 0.5 && mass1_slow.abs() < 0.5)]);
-cmp.add(["history model, control (Table 2.3's D): change of W* and P*", "-7 %", pct(hist_fast), pp(hist_fast, -7.0),
-         verdict(reduction_ok(hist_fast, -7.0))]);
-cmp.add(["history model, fast, f = 1 Hz, re-optimised D: change of W*", "-7 %", pct(hist_fast_opt), pp(hist_fast_opt, -7.0),
-         verdict(reduction_ok(hist_fast_opt, -7.0))]);
+cmp.add(["history model, control (Table 2.3's D): change of W* and P*", `${fmt(T.hist, 0)} %`, pct(hist_fast), pp(hist_fast, T.hist),
+         verdict(reduction_ok(hist_fast, T.hist))]);
+cmp.add(["history model, fast, f = 1 Hz, re-optimised D: change of W*", `${fmt(T.hist, 0)} %`, pct(hist_fast_opt), pp(hist_fast_opt, T.hist),
+         verdict(reduction_ok(hist_fast_opt, T.hist))]);
 if !quick {
     cmp.add(["mass effect (s = 100) larger at lower u_max: (f, fibre) cases with a more negative change at u_max 0.1 than at 1", "yes",
              `${n_lower} of 10`, "-", verdict(lowu_ok)]);
@@ -463,6 +467,7 @@ if !quick {
              `${n_gap} of 5`, "-", verdict(gap_ok)]);
 }
 cmp.add(["every sweep run reached steady state", "steady state", if all_steady { `${sweep.len()}/${sweep.len()}` } else { "not all" }, "-", verdict(all_steady)]);
+record_verdicts(cmp);
 
 let md = "## Chapter 3: root, mass-enhanced and history-dependent models\n\n";
 md += "Oscillator load of Table 2.3 at every frequency; D re-optimised (Brent, xtol 1e-3, D in [0.1, 0.9]) ";

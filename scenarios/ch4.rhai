@@ -28,17 +28,20 @@ let SCALES = [1.0, 25.0];
 
 fn pct(a, b) { (a / b - 1.0) * 100.0 }
 
-// Spec section 9: a reproduced reduction matches when it has the thesis's sign and lies
-// within max(2 percentage points, 30 % of the thesis value).
-fn verdict(thesis, ours) {
-    let tol = 0.3 * thesis.abs();
-    if tol < 2.0 { tol = 2.0; }
-    let same_sign = (thesis == 0.0) || (thesis > 0.0 && ours > 0.0) || (thesis < 0.0 && ours < 0.0);
-    if same_sign && (ours - thesis).abs() <= tol { "match" } else { "**mismatch**" }
+fn word(ok) { if ok { "match" } else { "**mismatch**" } }
+
+// One comparison row, recorded as a verdict; `t` is the thesis's value, `ok` the verdict.
+fn compared(q, t, ours, diff, ok) {
+    record_verdict(#{ quantity: q, thesis: t, ours: ours, verdict: word(ok), ok: ok });
+    `| ${q} | ${t} | ${ours} | ${diff} | ${word(ok)} |`
 }
 
-fn row(q, thesis, ours, decimals) {
-    `| ${q} | ${fmt(thesis, decimals)} | ${fmt(ours, decimals)} | ${fmt(ours - thesis, decimals)} | ${verdict(thesis, ours)} |`
+// A reduction against the thesis's value `key` of data/thesis.toml; spec section 9: it
+// matches when it has the thesis's sign and lies within max(2 percentage points, 30 % of the
+// thesis value) (rule "reduction").
+fn row(q, key, ours, decimals) {
+    let t = thesis(key);
+    compared(q, fmt(t, decimals), fmt(ours, decimals), fmt(ours - t, decimals), verdict(t, ours, "reduction"))
 }
 
 fn mass_label(a) { `${fmt(a * 100.0, 0)} %` }
@@ -319,22 +322,20 @@ md += "Every work value is the change of the FMU's cumulative `work` output over
 
 md += "### Comparison with the thesis (simulations and the measured data's statistics)\n\n";
 md += "| quantity | thesis | ours | difference | verdict |\n|---|---|---|---|---|\n";
-let s1_verdict = if s1_max < 1.0 { "match" } else { "**mismatch**" };
-md += `| s = 1: largest mass effect on work, any strain and added mass (%) | < 1 | ${sci(s1_max, 2)} | - | ${s1_verdict} |
-`;
-md += row("s = 25, lumped on mass 9: 85 % added mass, mean work change (%)", -1.7, lump85, 2) + "\n";
-md += row("s = 25, lumped on mass 9: 123 % added mass, mean work change (%)", -2.4, lump123, 2) + "\n";
-md += row("s = 25, distributed: 85 % added mass, mean work change (%)", -0.9, dist85, 2) + "\n";
-md += row("s = 25, distributed: 123 % added mass, mean work change (%)", -1.2, dist123, 2) + "\n";
-md += row("s = 25, lumped: work relative to unloaded, 7.5 % vs 5 % strain (points)", -1.1, se75, 2) + "\n";
-md += row("s = 25, lumped: work relative to unloaded, 10 % vs 5 % strain (points)", -3.6, se10, 2) + "\n";
-let ring_verdict = if !pu.steady && pd.steady { "match" } else { "**mismatch**" };
-md += `| passive cycles without damping ring (no steady state) | yes | ${if pu.steady { "no" } else { "yes" }}: s = 25, d = 0: no steady state in ${pu.cycles} cycles, work per cycle ${sci(amin(pu.history), 2)} .. ${sci(amax(pu.history), 2)} J, point mass 9 peaks at ${fmt(pu.ringing, 0)}x its rigid-body acceleration (s = 1: ${fmt(pfind(pruns, 1.0, 0.0, 0.0).ringing, 1)}x); with d = 0.08 steady in ${pd.cycles} cycles | - | ${ring_verdict} |
-`;
+md += compared("s = 1: largest mass effect on work, any strain and added mass (%)", "< 1", sci(s1_max, 2), "-", s1_max < 1.0) + "\n";
+md += row("s = 25, lumped on mass 9: 85 % added mass, mean work change (%)", "ch4.lumped_85", lump85, 2) + "\n";
+md += row("s = 25, lumped on mass 9: 123 % added mass, mean work change (%)", "ch4.lumped_123", lump123, 2) + "\n";
+md += row("s = 25, distributed: 85 % added mass, mean work change (%)", "ch4.distributed_85", dist85, 2) + "\n";
+md += row("s = 25, distributed: 123 % added mass, mean work change (%)", "ch4.distributed_123", dist123, 2) + "\n";
+md += row("s = 25, lumped: work relative to unloaded, 7.5 % vs 5 % strain (points)", "ch4.strain_7_5_vs_5", se75, 2) + "\n";
+md += row("s = 25, lumped: work relative to unloaded, 10 % vs 5 % strain (points)", "ch4.strain_10_vs_5", se10, 2) + "\n";
+md += compared("passive cycles without damping ring (no steady state)", "yes",
+               `${if pu.steady { "no" } else { "yes" }}: s = 25, d = 0: no steady state in ${pu.cycles} cycles, work per cycle ${sci(amin(pu.history), 2)} .. ${sci(amax(pu.history), 2)} J, point mass 9 peaks at ${fmt(pu.ringing, 0)}x its rigid-body acceleration (s = 1: ${fmt(pfind(pruns, 1.0, 0.0, 0.0).ringing, 1)}x); with d = 0.08 steady in ${pd.cycles} cycles`,
+               "-", !pu.steady && pd.steady) + "\n";
 for r in stats {
     let d = r.decimals;
-    md += `| measured data (Table 4.2), ${r.model}: ${r.quantity} (${r.source}) | ${fmt(r.thesis, d)} | ${fmt(r.ours, d)} (${fmt(r.ours, d + 3)}) | ${fmt(r.ours - r.thesis, d + 1)} | ${if r.matches { "match" } else { "**mismatch**" }} |
-`;
+    md += compared(`measured data (Table 4.2), ${r.model}: ${r.quantity} (${r.source})`, fmt(r.thesis, d),
+                   `${fmt(r.ours, d)} (${fmt(r.ours, d + 3)})`, fmt(r.ours - r.thesis, d + 1), r.matches) + "\n";
 }
 md += "\n";
 md += "Mean work change = mean over the thesis's three strains (+-5, 7.5, 10 %) of the change relative to the unloaded run at the same strain. The strain effect is the mean over 85 and 123 % added mass of (work relative to unloaded at the strain) minus (the same at 5 %), in percentage points. ";

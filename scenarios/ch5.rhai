@@ -48,11 +48,9 @@ fn pct(a, b) { (a / b - 1.0) * 100.0 }
 
 // Spec section 9: a reproduced reduction matches when it has the thesis's sign and lies
 // within max(2 percentage points, 30 % of the thesis value).
-fn verdict(thesis, ours) {
-    let tol = 0.3 * thesis.abs();
-    if tol < 2.0 { tol = 2.0; }
-    let same_sign = (thesis == 0.0) || (thesis > 0.0 && ours > 0.0) || (thesis < 0.0 && ours < 0.0);
-    if same_sign && (ours - thesis).abs() <= tol { "match" } else { "**mismatch**" }
+// (rule "reduction" of data/thesis.toml)
+fn verdict(t, ours) {
+    if verdict(t, ours, "reduction") { "match" } else { "**mismatch**" }
 }
 fn yes_no(b) { if b { "match" } else { "**mismatch**" } }
 
@@ -322,18 +320,18 @@ for s in SCALES {
 // section.md
 
 let cmp = table(["quantity", "thesis", "ours", "difference", "verdict"]);
-cmp.add(["W* change s = 2.5 vs 1, mean over beta0 (%)", "-8.8", fmt(m25, 2), fmt(m25 + 8.8, 2), verdict(-8.8, m25)]);
-cmp.add(["W* change s = 3.5 vs 1, mean over beta0 (%)", "-17.1", fmt(m35, 2), fmt(m35 + 17.1, 2), verdict(-17.1, m35)]);
-cmp.add(["reduction smaller at beta0 22.7 than 11.5, s = 2.5 (points)", "2.7", fmt(db25, 2), fmt(db25 - 2.7, 2), verdict(2.7, db25)]);
-cmp.add(["reduction smaller at beta0 22.7 than 11.5, s = 3.5 (points)", "7.2", fmt(db35, 2), fmt(db35 - 7.2, 2), verdict(7.2, db35)]);
+cmp.add(["W* change s = 2.5 vs 1, mean over beta0 (%)", fmt(thesis("ch5.w_change_s2_5"), 1), fmt(m25, 2), fmt(m25 - thesis("ch5.w_change_s2_5"), 2), verdict(thesis("ch5.w_change_s2_5"), m25)]);
+cmp.add(["W* change s = 3.5 vs 1, mean over beta0 (%)", fmt(thesis("ch5.w_change_s3_5"), 1), fmt(m35, 2), fmt(m35 - thesis("ch5.w_change_s3_5"), 2), verdict(thesis("ch5.w_change_s3_5"), m35)]);
+cmp.add(["reduction smaller at beta0 22.7 than 11.5, s = 2.5 (points)", fmt(thesis("ch5.pennation_gap_s2_5"), 1), fmt(db25, 2), fmt(db25 - thesis("ch5.pennation_gap_s2_5"), 2), verdict(thesis("ch5.pennation_gap_s2_5"), db25)]);
+cmp.add(["reduction smaller at beta0 22.7 than 11.5, s = 3.5 (points)", fmt(thesis("ch5.pennation_gap_s3_5"), 1), fmt(db35, 2), fmt(db35 - thesis("ch5.pennation_gap_s3_5"), 2), verdict(thesis("ch5.pennation_gap_s3_5"), db35)]);
 let bseq = [];
 for a in ALPHAS { bseq.push(change(runs, a, 3.5, 0.05, 1.0)); }
 let bmono = bseq[0] < bseq[1] && bseq[1] < bseq[2] && bseq[2] < bseq[3];
 cmp.add(["reduction shrinks with every step in beta0 (s = 3.5; beta0 11.5 / 15.3 / 19.0 / 22.7, %)", "smaller at larger beta0",
          `${fmt(bseq[0], 2)} / ${fmt(bseq[1], 2)} / ${fmt(bseq[2], 2)} / ${fmt(bseq[3], 2)}`, "-", yes_no(bmono)]);
-cmp.add(["W* change s = 3.5, strain 2.5 % (%)", "-8.3", fmt(st25, 2), fmt(st25 + 8.3, 2), verdict(-8.3, st25)]);
-cmp.add(["W* change s = 3.5, strain 5 % (%)", "-17.5", fmt(e10, 2), fmt(e10 + 17.5, 2), verdict(-17.5, e10)]);
-cmp.add(["W* change s = 3.5, strain 7.5 % (%)", "-34.5", fmt(st75, 2), fmt(st75 + 34.5, 2), verdict(-34.5, st75)]);
+cmp.add(["W* change s = 3.5, strain 2.5 % (%)", fmt(thesis("ch5.strain_2_5"), 1), fmt(st25, 2), fmt(st25 - thesis("ch5.strain_2_5"), 2), verdict(thesis("ch5.strain_2_5"), st25)]);
+cmp.add(["W* change s = 3.5, strain 5 % (%)", fmt(thesis("ch5.strain_5"), 1), fmt(e10, 2), fmt(e10 - thesis("ch5.strain_5"), 2), verdict(thesis("ch5.strain_5"), e10)]);
+cmp.add(["W* change s = 3.5, strain 7.5 % (%)", fmt(thesis("ch5.strain_7_5"), 1), fmt(st75, 2), fmt(st75 - thesis("ch5.strain_7_5"), 2), verdict(thesis("ch5.strain_7_5"), st75)]);
 cmp.add(["e_max 0.4 gives a larger relative reduction (s = 3.5, %)", "larger than at e_max 1", `${fmt(e04, 2)} vs ${fmt(e10, 2)}`, "-", yes_no(e04 < e10)]);
 cmp.add(["greater strain gives a larger reduction (s = 3.5)", "-8.3 < -17.5 < -34.5 in size", `${fmt(st25, 2)} / ${fmt(e10, 2)} / ${fmt(st75, 2)}`, "-", yes_no(st75 < e10 && e10 < st25)]);
 cmp.add(["kinetic energy density grows with scale (J/m^3)", "grows", `${fmt(k1, 2)} / ${fmt(k25, 2)} / ${fmt(k35, 2)}`, "-", yes_no(k35 > k25 && k25 > k1)]);
@@ -343,6 +341,7 @@ cmp.add(["a_max,mid falls relative to a_max,end with scale (s = 3.5 vs 1, 1/s^2)
 cmp.add(["a_min,mid rises relative to a_min,end with scale (s = 3.5 vs 1, 1/s^2)", "> 0", fmt(dmin_s35, 4), "-", yes_no(dmin_s35 > 0.0)]);
 cmp.add(["a_max,mid falls relative to a_max,end with strain (7.5 vs 5 %, 1/s^2)", "> 0", fmt(dmax_e75, 4), "-", yes_no(dmax_e75 > 0.0)]);
 cmp.add(["a_min,mid rises relative to a_min,end with strain (7.5 vs 5 %, 1/s^2)", "> 0", fmt(dmin_e75, 4), "-", yes_no(dmin_e75 > 0.0)]);
+record_verdicts(cmp);
 
 let md = "";
 md += "The 3D continuum model (`crates/continuum`, FMU `dist/continuum.fmu`) in the Chapter 5 work-loop protocol; ";

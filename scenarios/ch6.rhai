@@ -25,15 +25,18 @@ let OSC = fmu("dist/oscillator.fmu");
 
 fn cost_models() { ["b04", "h06", "lw05", "ma97", "u03", "u10"] }
 fn pct(a, b) { (a / b - 1.0) * 100.0 }
-fn verdict(thesis, ours) {
-    let tol = 0.3 * thesis.abs();
-    if tol < 2.0 { tol = 2.0; }
-    let same_sign = (thesis == 0.0) || (thesis > 0.0 && ours > 0.0) || (thesis < 0.0 && ours < 0.0);
-    if same_sign && (ours - thesis).abs() <= tol { "match" } else { "**mismatch**" }
-}
-fn row(q, thesis, ours, decimals) {
-    `| ${q} | ${fmt(thesis, decimals)} | ${fmt(ours, decimals)} | ${fmt(ours - thesis, decimals)} | ${verdict(thesis, ours)} |
+fn word(ok) { if ok { "match" } else { "**mismatch**" } }
+// One comparison row (with its newline), recorded as a verdict.
+fn compared(q, t, ours, diff, ok) {
+    record_verdict(#{ quantity: q, thesis: t, ours: ours, verdict: word(ok), ok: ok });
+    `| ${q} | ${t} | ${ours} | ${diff} | ${word(ok)} |
 `
+}
+// A change against the thesis's value `key` of data/thesis.toml, judged by the spec section 9
+// rule for reductions (rule "reduction": same sign, within max(2 points, 30 %)).
+fn row(q, key, ours, decimals) {
+    let t = thesis(key);
+    compared(q, fmt(t, decimals), fmt(ours, decimals), fmt(ours - t, decimals), verdict(t, ours, "reduction"))
 }
 fn label(p) {
     let m = if p.n == 0 { "massless" } else { `s = ${fmt(p.s, 0)}` };
@@ -504,33 +507,33 @@ md += "eta = W*/E*, eta_abs = W*/E*_abs per cost model (B04, H06, LW05, MA97, U0
 md += if Q { " Quick variant: the k_t sweep covers s = 10, D = 0.46 on 4 stiffnesses only.\n\n" } else { "\n\n" };
 
 md += "| quantity | thesis | ours | difference | verdict |\n|---|---|---|---|---|\n";
-md += row("W* sinusoidal motor D 0.46, s = 10 (%)", -9.2, sin10, 2);
-md += row("W* sinusoidal motor D 0.46, s = 100 (%)", -13.2, sin100, 2);
-md += row("W* oscillator, s = 10 (%)", 0.0, osc10, 2);
-md += row("W* oscillator, s = 100 (%)", -4.5, osc100, 2);
-md += row("eta_abs sinusoidal, s = 10 (%)", -9.7, sin10_eta, 2);
-md += row("eta_abs sinusoidal, s = 100 (%)", -13.5, sin100_eta, 2);
-md += row("eta_abs oscillator, s = 10 (%)", 0.0, osc10_eta, 2);
-md += row("eta_abs oscillator, s = 100 (%)", -3.7, osc100_eta, 2);
-md += row("W* brake D 0.46, s = 10 (%, negative = less energy absorbed)", -5.7, brake10, 2);
-md += row("W* brake D 0.46, s = 100 (%)", -7.4, brake100, 2);
-md += row("peak instantaneous power, fast u_max 1, mean of D 0.46/0.3, s = 10 (%)", -4.7, peak10, 2);
-md += row("peak instantaneous power, s = 100 (%)", -10.7, peak100, 2);
-md += row("tendon k_t = 1 vs none, W*, D 0.46, s = 10 (%)", 1.7, mean(tendon_w["0.46 10.0"]), 2);
-md += row("tendon k_t = 1 vs none, W*, D 0.46, s = 100 (%)", 3.4, mean(tendon_w["0.46 100.0"]), 2);
-md += row("tendon k_t = 1 vs none, W*, D 0.3, s = 10 (%)", 10.8, mean(tendon_w["0.3 10.0"]), 2);
-md += row("tendon k_t = 1 vs none, W*, D 0.3, s = 100 (%)", 9.4, mean(tendon_w["0.3 100.0"]), 2);
-md += row("tendon: E*_abs vs none, mean over D, s, u_max, models (%)", 3.1, mean(tendon_eabs), 2);
-md += row("tendon: eta_abs vs none, D 0.3 (%)", 7.3, mean(tendon_eta3), 2);
+md += row("W* sinusoidal motor D 0.46, s = 10 (%)", "ch6.sine_w_s10", sin10, 2);
+md += row("W* sinusoidal motor D 0.46, s = 100 (%)", "ch6.sine_w_s100", sin100, 2);
+md += row("W* oscillator, s = 10 (%)", "ch6.osc_w_s10", osc10, 2);
+md += row("W* oscillator, s = 100 (%)", "ch6.osc_w_s100", osc100, 2);
+md += row("eta_abs sinusoidal, s = 10 (%)", "ch6.sine_eta_s10", sin10_eta, 2);
+md += row("eta_abs sinusoidal, s = 100 (%)", "ch6.sine_eta_s100", sin100_eta, 2);
+md += row("eta_abs oscillator, s = 10 (%)", "ch6.osc_eta_s10", osc10_eta, 2);
+md += row("eta_abs oscillator, s = 100 (%)", "ch6.osc_eta_s100", osc100_eta, 2);
+md += row("W* brake D 0.46, s = 10 (%, negative = less energy absorbed)", "ch6.brake_w_s10", brake10, 2);
+md += row("W* brake D 0.46, s = 100 (%)", "ch6.brake_w_s100", brake100, 2);
+md += row("peak instantaneous power, fast u_max 1, mean of D 0.46/0.3, s = 10 (%)", "ch6.peak_power_s10", peak10, 2);
+md += row("peak instantaneous power, s = 100 (%)", "ch6.peak_power_s100", peak100, 2);
+md += row("tendon k_t = 1 vs none, W*, D 0.46, s = 10 (%)", "ch6.tendon_w_d046_s10", mean(tendon_w["0.46 10.0"]), 2);
+md += row("tendon k_t = 1 vs none, W*, D 0.46, s = 100 (%)", "ch6.tendon_w_d046_s100", mean(tendon_w["0.46 100.0"]), 2);
+md += row("tendon k_t = 1 vs none, W*, D 0.3, s = 10 (%)", "ch6.tendon_w_d03_s10", mean(tendon_w["0.3 10.0"]), 2);
+md += row("tendon k_t = 1 vs none, W*, D 0.3, s = 100 (%)", "ch6.tendon_w_d03_s100", mean(tendon_w["0.3 100.0"]), 2);
+md += row("tendon: E*_abs vs none, mean over D, s, u_max, models (%)", "ch6.tendon_e_abs", mean(tendon_eabs), 2);
+md += row("tendon: eta_abs vs none, D 0.3 (%)", "ch6.tendon_eta_d03", mean(tendon_eta3), 2);
 if n_solved > 0 {
-    md += row(`tendon: solved excitation phase vs MTU shortening (% of cycle; ${n_solved} of ${trs.len()} solved)`, -3.8, mean(phases) * 100.0, 2);
+    md += row(`tendon: solved excitation phase vs MTU shortening (% of cycle; ${n_solved} of ${trs.len()} solved)`, "ch6.tendon_phase", mean(phases) * 100.0, 2);
 } else {
-    md += `| tendon: solved excitation phase vs MTU shortening (% of cycle) | -3.8 | no solution (0 of ${trs.len()}) | - | **mismatch** |
-`;
+    md += compared("tendon: solved excitation phase vs MTU shortening (% of cycle)", fmt(thesis("ch6.tendon_phase"), 1),
+                   `no solution (0 of ${trs.len()})`, "-", false);
 }
 let all6 = eta_lower == eta_pairs && eta_abs_lower == eta_pairs;
-md += `| all six cost models: eta and eta_abs lower with mass (s = 100, motor cycles) | all | eta ${eta_lower}/${eta_pairs}, eta_abs ${eta_abs_lower}/${eta_pairs} | - | ${if all6 { "match" } else { "**mismatch**" }} |
-`;
+md += compared("all six cost models: eta and eta_abs lower with mass (s = 100, motor cycles)", "all",
+               `eta ${eta_lower}/${eta_pairs}, eta_abs ${eta_abs_lower}/${eta_pairs}`, "-", all6);
 let kt_thesis = #{ "0.46 10.0": 0.6, "0.46 100.0": 0.3, "0.3 10.0": 0.35, "0.3 100.0": 0.3 };
 for sw in SWEEPS {
     let key = `${sw[0]} ${sw[1]}`;
@@ -586,8 +589,8 @@ md += "Reading: (1) the mass effect is scale-driven as expected (s = 1 and s = 1
 md += `(2) The thesis (6.3.1) introduces the damper "to stabilize the distributed mass of the mass model"; if its massless reference had no damper, the damper's dissipation (larger for slow fibres and low u_max, where the work is small) appears as a "mass effect" at every scale: that closes ${fmt((sens_und10 - sin10) / (-9.2 - sin10) * 100.0, 0)} % of the gap at s = 10 and ${fmt((sens_und100 - sin100) / (-13.2 - sin100) * 100.0, 0)} % at s = 100. `;
 md += `(3) A damper dissipating about twice ours (d = 0.16 in our normalisation, e.g. a different velocity normalisation of d in the segments) against an undamped massless reference gives ${fmt(sens_d16_10, 2)} % (s = 10, thesis -9.2 %) and ${fmt(sens_d16_100, 2)} % (s = 100, thesis -13.2 %). `;
 md += `(4) But an undamped massless reference would also shift the oscillator comparison, which the thesis reports as 0.0 % at s = 10 and -4.5 % at s = 100, while an undamped massless reference gives ${fmt(sens_osc_und10, 2)} % and ${fmt(sens_osc_und100, 2)} %. `;
-let brake_ok = verdict(-5.7, sens_brake10) == "match";
-let peak_ok = verdict(-4.7, sens_peak10) == "match";
+let brake_ok = verdict(thesis("ch6.brake_w_s10"), sens_brake10, "reduction");
+let peak_ok = verdict(thesis("ch6.peak_power_s10"), sens_peak10, "reduction");
 md += `(5) For the other s = 10 mismatches, an undamped massless reference gives a brake W* change of ${fmt(sens_brake10, 2)} % at s = 10 and ${fmt(sens_brake100, 2)} % at s = 100 (thesis -5.7 / -7.4 %; negative = less energy absorbed) and a peak power change (fast, u_max 1, mean of D 0.46/0.3) of ${fmt(sens_peak10, 2)} % at s = 10 and ${fmt(sens_peak100, 2)} % at s = 100 (thesis -4.7 / -10.7 %): ${if brake_ok && peak_ok { "consistent with the thesis at s = 10" } else if brake_ok { "the brake number becomes consistent, the peak power does not" } else if peak_ok { "the peak power becomes consistent, the brake number does not" } else { "neither is explained by the missing damper (the damper absorbs energy in brake cycles, so removing it from the reference moves the brake comparison the other way), so these s = 10 targets remain unexplained" }}. `;
 md += "No single reading reproduces all the W* targets; we keep the spec's reading (d = 0.08 in both models), report the affected numbers as mismatches, and do not tune d. The efficiency targets follow W* (E*_abs barely changes with mass), so they inherit the same diagnosis.\n\n";
 md += `Oscillator duty cycle: maximising the massless model's W* over D (fast, u_max 1, Table 2.3 load, Brent on [0.3, 0.7]) gives D = ${fmt(d_opt.x, 3)} (W* ${fmt(d_opt.f, 2)} J/kg; thesis: 0.46 "re-optimised for the massless model's W*"; the Chapter 2 optimum with this load is Table 2.3's D = 0.529 for P*). The thesis's value is used for every oscillator run above.

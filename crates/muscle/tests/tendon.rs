@@ -125,7 +125,7 @@ fn tendon_force_and_energy_are_consistent() {
     }
 }
 
-/// Issue 3: with a tendon of k_t = 1 at s = 10, MTU work differs from the no-tendon case,
+/// Chapter 6 with a tendon: with k_t = 1 at s = 10, MTU work differs from the no-tendon case,
 /// the tendon stores energy and returns it within the cycle, and the balance closes.
 #[test]
 fn chapter6_cycle_with_tendon() {

@@ -35,31 +35,6 @@ struct Cli {
     /// Options for the main job when no command is given.
     #[command(flatten)]
     run: RunOpts,
-    /// Main job: do not (re)build the FMUs in dist/ first.
-    #[arg(long)]
-    no_build: bool,
-}
-
-/// The main job builds the FMUs it needs (`cargo xtask dist`) when run inside the project's
-/// workspace, so that `cargo run --release -p musclesim` works from a clean clone and never
-/// uses stale FMUs. Outside the workspace (or with `--no-build`) dist/ must already exist.
-fn build_fmus(skip: bool) -> Result<(), String> {
-    if skip || !Path::new("xtask/Cargo.toml").is_file() {
-        return Ok(());
-    }
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    eprintln!("musclesim: packaging the FMUs (cargo xtask dist) ...");
-    let status = std::process::Command::new(&cargo)
-        .args(["xtask", "dist"])
-        .stdout(std::process::Stdio::null())
-        .status()
-        .map_err(|e| format!("cannot run cargo xtask dist: {e}"))?;
-    if !status.success() {
-        return Err(format!(
-            "cargo xtask dist failed ({status}); see its output above"
-        ));
-    }
-    Ok(())
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -399,7 +374,8 @@ fn main() -> ExitCode {
                     main_job.display()
                 ))
             } else {
-                build_fmus(cli.no_build).and_then(|_| run(&main_job, &cli.run))
+                musclesim::dist::check_packaged(Path::new("."))
+                    .and_then(|_| run(&main_job, &cli.run))
             }
         }
         Some(Command::Run { script, opts }) => run(&resolve_script(&script), &opts),

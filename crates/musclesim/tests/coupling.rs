@@ -12,7 +12,7 @@ use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
 use musclesim::cycles::{run_steady, CycleSpec};
 use musclesim::fmu::Fmu;
-use musclesim::loops::MuscleOscillator;
+use musclesim::thesis::{MuscleOscillator, ThesisData};
 use musclesim::system::Algorithm;
 
 fn monolithic_p_star() -> f64 {
@@ -42,13 +42,15 @@ fn chapter3_control_cosimulation_matches_the_monolithic_solution() {
     );
     let mtu = Fmu::load(&dist("mtu")).unwrap();
     let osc = Fmu::load(&dist("oscillator")).unwrap();
+    let thesis = ThesisData::load(&common::root().join(musclesim::thesis::THESIS_FILE)).unwrap();
     for alg in [
         Algorithm::GaussSeidel,
         Algorithm::Jacobi,
         Algorithm::Iterative,
     ] {
         // Default settings: 1 ms macro step, second-order input derivatives.
-        let mut spec = MuscleOscillator::chapter3_control(0, 1.0)
+        let mut spec = MuscleOscillator::chapter3_control(&thesis, 0, 1.0)
+            .unwrap()
             .build(&mtu, &osc)
             .unwrap();
         spec.algorithm = alg;

@@ -17,10 +17,9 @@
 //! on the machine is reachable from a script. Errors report `file:line:column`.
 
 mod api;
-mod convert;
-mod extra_scena;
-mod extra_scenb;
+pub(crate) mod convert;
 mod plot;
+mod report;
 mod table;
 mod tasks;
 
@@ -31,7 +30,8 @@ use rhai::{Engine, EvalAltResult, Position, AST};
 
 use crate::error::{Error, Result};
 
-pub(crate) use api::FmuRef;
+pub(crate) use api::{check_keys, FmuRef};
+pub use report::Verdict;
 pub use table::Table;
 
 /// How a script is run.
@@ -89,9 +89,12 @@ pub(crate) struct Ctx {
     pub pool: rayon::ThreadPool,
     /// Names of the parameters the script (or a scenario it ran) asked for with `param`.
     pub params_read: Mutex<std::collections::BTreeSet<String>>,
+    /// The comparisons the script recorded (`record_verdict`), in order.
+    pub verdicts: Mutex<Vec<Verdict>>,
 }
 
 impl Ctx {
+    /// A path relative to the base directory (absolute paths as they are).
     pub(crate) fn resolve_input(&self, p: &str) -> PathBuf {
         let path = Path::new(p);
         if path.is_absolute() {
@@ -137,6 +140,8 @@ pub struct ScriptOutcome {
     /// Parameter names the script (or a scenario it ran) read with `param`; a `--set` name
     /// missing here was never used (a typo, or a parameter of another script).
     pub params_read: std::collections::BTreeSet<String>,
+    /// The comparisons the script recorded with `record_verdict`, in order.
+    pub verdicts: Vec<Verdict>,
 }
 
 /// Run the script file `path`.
@@ -162,6 +167,7 @@ pub fn run_source(file: &str, src: &str, opts: &ScriptOptions) -> Result<ScriptO
         partial: std::sync::atomic::AtomicUsize::new(0),
         pool,
         params_read: Mutex::new(std::collections::BTreeSet::new()),
+        verdicts: Mutex::new(Vec::new()),
     });
     let engine = api::engine(&ctx);
     let ast = engine.compile(src).map_err(|e| {
@@ -187,9 +193,11 @@ pub fn run_source(file: &str, src: &str, opts: &ScriptOptions) -> Result<ScriptO
         .lock()
         .map(|p| p.clone())
         .unwrap_or_default();
+    let verdicts = ctx.verdicts.lock().map(|v| v.clone()).unwrap_or_default();
     Ok(ScriptOutcome {
         written,
         params_read,
+        verdicts,
     })
 }
 

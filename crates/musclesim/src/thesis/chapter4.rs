@@ -1,5 +1,4 @@
-//! Scenario helpers for the Chapter 4 and Chapter 6 scripts (`scenarios/ch4.rhai`,
-//! `scenarios/ch6.rhai`).
+//! The Chapter 4 statistics for `scenarios/ch4.rhai`.
 //!
 //! - `ch4_statistics(path)`: the section 4.2.4 statistics of the thesis re-derived from the
 //!   in situ work-loop data (Table 4.2, `data/insitu_work_loops.csv`) by
@@ -15,7 +14,7 @@ use std::sync::Arc;
 
 use rhai::{Array, Dynamic, Engine, Map};
 
-use super::{rt, Ctx, RhaiResult};
+use crate::script::{rt, Ctx, RhaiResult};
 
 fn load(ctx: &Ctx, path: &str) -> RhaiResult<musclestats::chapter4::Chapter4Report> {
     let full = ctx.resolve_input(path);
@@ -24,8 +23,8 @@ fn load(ctx: &Ctx, path: &str) -> RhaiResult<musclestats::chapter4::Chapter4Repo
     musclestats::chapter4::analyse(&records).or_else(|e| rt(format!("chapter 4 statistics: {e}")))
 }
 
-/// Register the helpers with `e`.
-pub(crate) fn register(e: &mut Engine, ctx: &Arc<Ctx>) {
+/// Register `ch4_statistics` and `ch4_pairwise` with `e`.
+pub(super) fn register(e: &mut Engine, ctx: &Arc<Ctx>) {
     let c = ctx.clone();
     e.register_fn("ch4_statistics", move |path: &str| -> RhaiResult<Array> {
         let report = load(&c, path)?;

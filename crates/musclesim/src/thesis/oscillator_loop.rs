@@ -1,5 +1,5 @@
-//! Ready-made systems of the thesis experiments, built from our FMUs by name only (so any
-//! FMU with the spec section 11 variable names works).
+//! The muscle + oscillator loop of the thesis experiments (Chapters 2, 3 and 6), built from
+//! our FMUs by name only (so any FMU with the spec section 11 variable names works).
 
 use std::sync::Arc;
 
@@ -7,6 +7,8 @@ use crate::error::{Error, Result};
 use crate::fmu::{Fmu, Value};
 use crate::signal::Signal;
 use crate::system::{Simulation, SystemSpec};
+
+use super::values::ThesisData;
 
 /// The muscle driving the damped oscillator (Chapters 2, 3 and 6): `mtu.mtu_length` follows
 /// `osc.position`, `osc.force` is `mtu.force`, a square-wave excitation `u` drives
@@ -35,19 +37,21 @@ pub struct MuscleOscillator {
 }
 
 impl MuscleOscillator {
-    /// The Chapter 3 control condition: fast fibres, f = 1 Hz, u_max = 1, Table 2.3 duty.
-    pub fn chapter3_control(n_masses: i32, scale: f64) -> Self {
-        MuscleOscillator {
+    /// The Chapter 3 control condition: fast fibres, f = 1 Hz, u_max = 1, the duty of Table
+    /// 2.3 (`table_2_3.duty` of `data/thesis.toml`).
+    pub fn chapter3_control(thesis: &ThesisData, n_masses: i32, scale: f64) -> Result<Self> {
+        let duty = thesis.get("table_2_3.duty").map_err(Error::Config)?.value;
+        Ok(MuscleOscillator {
             preset: "fibre_bundle_fast".into(),
             n_masses,
             scale,
             frequency: 1.0,
-            duty: 0.528821,
+            duty,
             amplitude: 1.0,
             phase: 0.0,
             initial_length: 1.2,
             muscle_params: Vec::new(),
-        }
+        })
     }
 
     /// Build the system (instantiates the muscle once to read its `l0` and `F0`).

@@ -1,11 +1,18 @@
-//! Scenario helpers for `scenarios/all.rhai` (the main job) and the chapter scripts
-//! `scenarios/ch2.rhai` and `scenarios/ch3.rhai`.
+//! Composing a report from scenarios: running one scenario from another, its verdicts, and
+//! publishing the generated report.
 //!
 //! - `scenario_exists(path)`: whether a scenario script exists (path relative to the base
 //!   directory, e.g. `"scenarios/ch5.rhai"`).
+//! - `record_verdict(#{ quantity, thesis, ours, verdict, ok })`: one comparison of a computed
+//!   value with a reference value, as the script shows it (cells as text) and whether it
+//!   matches (`ok`); the scenario that runs this script gets them back from `run_scenario`.
+//! - `record_verdicts(table)`: every row of a comparison table (columns `quantity`, `thesis`,
+//!   `ours`, `verdict`, any others ignored) as one verdict each; a row matches when its
+//!   verdict cell starts with "match", "yes", "ok" or "pass" (any case).
 //! - `run_scenario(path)`: run another scenario script with the same options (output
-//!   directory, `quick()`, worker threads) and return `#{ seconds, files }`: its wall time
-//!   and the files it wrote, relative to the output directory and sorted.
+//!   directory, `quick()`, worker threads) and return `#{ seconds, files, verdicts }`: its
+//!   wall time, the files it wrote (relative to the output directory, sorted) and the
+//!   verdicts it recorded (maps as given to `record_verdict`, in order).
 //! - `read_output(path)`: the text of a file below the output directory (e.g. a chapter's
 //!   `section.md`).
 //! - `read_input(path)`: the text of a file relative to the base directory (e.g. a section
@@ -21,7 +28,95 @@ use std::sync::Arc;
 
 use rhai::{Array, Dynamic, Engine, Map};
 
+use super::api::check_keys;
+use super::convert::cell;
+use super::table::Table;
 use super::{rt, Ctx, RhaiResult};
+
+/// One recorded comparison (`record_verdict`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    /// What is compared.
+    pub quantity: String,
+    /// The reference value as shown.
+    pub thesis: String,
+    /// The computed value as shown.
+    pub ours: String,
+    /// The verdict as shown.
+    pub verdict: String,
+    /// Whether it matches.
+    pub ok: bool,
+}
+
+impl Verdict {
+    fn from_map(m: &Map) -> RhaiResult<Verdict> {
+        check_keys(
+            m,
+            &["quantity", "thesis", "ours", "verdict", "ok"],
+            "record_verdict",
+        )?;
+        let text = |k: &str| -> RhaiResult<String> {
+            match m.get(k) {
+                Some(d) => Ok(cell(d)),
+                None => rt(format!("record_verdict: '{k}' is missing")),
+            }
+        };
+        let ok = match m.get("ok").map(|d| d.as_bool()) {
+            Some(Ok(b)) => b,
+            _ => return rt("record_verdict: 'ok' must be true or false"),
+        };
+        Ok(Verdict {
+            quantity: text("quantity")?,
+            thesis: text("thesis")?,
+            ours: text("ours")?,
+            verdict: text("verdict")?,
+            ok,
+        })
+    }
+
+    /// The rows of `t` (columns `quantity`, `thesis`, `ours`, `verdict`).
+    fn from_table(t: &Table) -> RhaiResult<Vec<Verdict>> {
+        let col = |name: &str| -> RhaiResult<usize> {
+            match t.columns.iter().position(|c| c.eq_ignore_ascii_case(name)) {
+                Some(i) => Ok(i),
+                None => rt(format!(
+                    "record_verdicts: the table has no '{name}' column (columns: {})",
+                    t.columns.join(", ")
+                )),
+            }
+        };
+        let (q, th, o, v) = (col("quantity")?, col("thesis")?, col("ours")?, col("verdict")?);
+        Ok(t
+            .rows
+            .iter()
+            .map(|r| Verdict {
+                quantity: r[q].clone(),
+                thesis: r[th].clone(),
+                ours: r[o].clone(),
+                verdict: r[v].clone(),
+                ok: word_matches(&r[v]),
+            })
+            .collect())
+    }
+
+    fn to_map(&self) -> Map {
+        let mut m = Map::new();
+        m.insert("quantity".into(), Dynamic::from(self.quantity.clone()));
+        m.insert("thesis".into(), Dynamic::from(self.thesis.clone()));
+        m.insert("ours".into(), Dynamic::from(self.ours.clone()));
+        m.insert("verdict".into(), Dynamic::from(self.verdict.clone()));
+        m.insert("ok".into(), Dynamic::from_bool(self.ok));
+        m
+    }
+}
+
+/// Whether a verdict cell says the comparison matches.
+fn word_matches(cell: &str) -> bool {
+    let w = cell.trim().to_lowercase();
+    ["match", "yes", "ok", "pass"]
+        .iter()
+        .any(|p| w.starts_with(p))
+}
 
 /// A relative path made of plain components only (no `..`, no root, no prefix).
 fn plain_relative(p: &str) -> bool {
@@ -49,11 +144,29 @@ fn relative_to(base: &Path, p: &Path) -> String {
         .replace('\\', "/")
 }
 
-/// Register the helpers with `e`.
+/// Register these functions with `e`.
 pub(crate) fn register(e: &mut Engine, ctx: &Arc<Ctx>) {
     let c = ctx.clone();
     e.register_fn("scenario_exists", move |path: &str| -> bool {
         c.resolve_input(path).is_file()
+    });
+
+    let c = ctx.clone();
+    e.register_fn("record_verdict", move |m: Map| -> RhaiResult<()> {
+        let v = Verdict::from_map(&m)?;
+        if let Ok(mut all) = c.verdicts.lock() {
+            all.push(v);
+        }
+        Ok(())
+    });
+
+    let c = ctx.clone();
+    e.register_fn("record_verdicts", move |t: Table| -> RhaiResult<()> {
+        let rows = Verdict::from_table(&t)?;
+        if let Ok(mut all) = c.verdicts.lock() {
+            all.extend(rows);
+        }
+        Ok(())
     });
 
     let c = ctx.clone();
@@ -84,6 +197,16 @@ pub(crate) fn register(e: &mut Engine, ctx: &Arc<Ctx>) {
         m.insert(
             "files".into(),
             Dynamic::from_array(files.into_iter().map(Dynamic::from).collect::<Array>()),
+        );
+        m.insert(
+            "verdicts".into(),
+            Dynamic::from_array(
+                outcome
+                    .verdicts
+                    .iter()
+                    .map(|v| Dynamic::from_map(v.to_map()))
+                    .collect::<Array>(),
+            ),
         );
         Ok(m)
     });
@@ -128,6 +251,16 @@ pub(crate) fn register(e: &mut Engine, ctx: &Arc<Ctx>) {
 #[cfg(test)]
 mod tests {
     use super::plain_relative;
+
+    #[test]
+    fn verdict_words() {
+        for w in ["match", "matches (near optimal)", "Yes", "ok", "PASS"] {
+            assert!(super::word_matches(w), "{w}");
+        }
+        for w in ["MISMATCH", "**mismatch**", "no", "-", ""] {
+            assert!(!super::word_matches(w), "{w}");
+        }
+    }
 
     #[test]
     fn only_plain_relative_paths() {
