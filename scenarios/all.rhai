@@ -45,7 +45,7 @@ fn verdict_rows(md) {
                 let lower = cells.map(|c| { let x = c; x.make_lower(); x });
                 if lower.contains("verdict") {
                     in_table = true;
-                    cols = [lower.index_of("quantity"), lower.index_of("thesis"), lower.index_of("ours"), lower.index_of("verdict")];
+                    cols = [col_of(lower, "quantity"), col_of(lower, "thesis"), col_of(lower, "ours"), col_of(lower, "verdict")];
                 }
             } else if !l.starts_with("|-") && !l.starts_with("| -") && !l.starts_with("|--") {
                 let get = |i| if i >= 0 && i < cells.len() { cells[i] } else { "" };
@@ -57,6 +57,14 @@ fn verdict_rows(md) {
         }
     }
     rows
+}
+
+// The index of `name` in `cells`, or -1.
+fn col_of(cells, name) {
+    for i in 0..cells.len() {
+        if cells[i] == name { return i; }
+    }
+    -1
 }
 
 // Whether a verdict cell counts as a match.

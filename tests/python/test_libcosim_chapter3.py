@@ -19,9 +19,11 @@ Chapter 3 control condition, loaded from the SSP file dist/chapter3_control.ssp.
 
 import json
 import math
+import tomllib
 import zipfile
 
 import numpy as np
+
 import pytest
 
 from masters import (DIST, ROOT, fmu_path, max_rel_diff, on_grid, read_trace, run_master,
@@ -29,7 +31,8 @@ from masters import (DIST, ROOT, fmu_path, max_rel_diff, on_grid, read_trace, ru
 
 H = 1e-3
 STOP = 10.0
-TABLE_2_3_DUTY = 0.528821  # muscle::params::TABLE_2_3_DUTY
+# Table 2.3 duty, from the thesis values file (muscle::params::TABLE_2_3_DUTY is checked against it)
+TABLE_2_3_DUTY = tomllib.loads((ROOT / "data" / "thesis.toml").read_text())["table_2_3"]["duty"]["value"]
 RTOL = 1e-6
 SSP = DIST / "chapter3_control.ssp"
 COMPARED = [("mtu", "force"), ("mtu", "work"), ("mtu", "activation"),

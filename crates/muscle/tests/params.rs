@@ -55,8 +55,29 @@ fn geometric_scaling_follows_table_2_2() {
     assert!(rel(l7.rest_length / l1.rest_length, 7.0) < 1e-14);
     assert!(rel(l1.damping, 2.0 * (l1.mass * l1.stiffness).sqrt()) < 1e-14);
     // Table 2.3 values at the root: m = c2 F0, x0 = c3 l0.
-    assert!(rel(l1.mass, 0.789365 * d1.f0) < 1e-14);
-    assert!(rel(l1.rest_length, 1.30615 * 0.02) < 1e-14);
+    assert!(rel(l1.mass, thesis("table_2_3.c2") * d1.f0) < 1e-14);
+    assert!(rel(l1.rest_length, thesis("table_2_3.c3") * 0.02) < 1e-14);
+}
+
+/// A value the thesis reports, from `data/thesis.toml` (`group.name`).
+fn thesis(key: &str) -> f64 {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/thesis.toml");
+    let text = std::fs::read_to_string(&path).expect("data/thesis.toml");
+    let root: toml::Table = toml::from_str(&text).expect("data/thesis.toml parses");
+    let (group, name) = key.split_once('.').expect("group.name");
+    root[group][name]["value"]
+        .as_float()
+        .unwrap_or_else(|| panic!("no value for {key}"))
+}
+
+#[test]
+fn the_oscillator_defaults_and_duty_are_table_2_3() {
+    let o = OscillatorParams::default();
+    assert_eq!(o.c1, thesis("table_2_3.c1"));
+    assert_eq!(o.c2, thesis("table_2_3.c2"));
+    assert_eq!(o.c3, thesis("table_2_3.c3"));
+    assert_eq!(o.f_d, thesis("table_2_3.f_d"));
+    assert_eq!(muscle::params::TABLE_2_3_DUTY, thesis("table_2_3.duty"));
 }
 
 fn expect_err(p: &MuscleParams, field: &str, words: &str) {

@@ -16,7 +16,7 @@ use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
 use musclesim::cycles::{run_steady, CycleSpec};
 use musclesim::fmu::Fmu;
-use musclesim::loops::MuscleOscillator;
+use musclesim::thesis::{MuscleOscillator, ThesisData, THESIS_FILE};
 use musclesim::system::Algorithm;
 use rayon::prelude::*;
 
@@ -42,6 +42,7 @@ fn reference(n: usize, scale: f64) -> muscle::Result<f64> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mtu = Fmu::load(Path::new("dist/mtu.fmu"))?;
     let osc = Fmu::load(Path::new("dist/oscillator.fmu"))?;
+    let thesis = ThesisData::load(Path::new(THESIS_FILE))?;
     let steps = [0.25e-3, 0.5e-3, 1e-3, 2e-3, 5e-3, 10e-3];
     let algs = [
         Algorithm::Jacobi,
@@ -79,8 +80,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let results: Vec<Result<(f64, f64), String>> = jobs
                 .par_iter()
                 .map(|&(h, alg)| {
-                    let mut spec = MuscleOscillator::chapter3_control(n, scale)
-                        .build(&mtu, &osc)
+                    let mut spec = MuscleOscillator::chapter3_control(&thesis, n, scale)
+                        .and_then(|m| m.build(&mtu, &osc))
                         .map_err(|e| e.to_string())?;
                     spec.algorithm = alg;
                     spec.step = h;

@@ -48,7 +48,12 @@ pub fn check_packaged(root: &Path) -> Result<(), String> {
         let mut seen = Vec::new();
         if let Some((t, src)) = newest_source(&dir, &mut seen)? {
             if t > packaged {
-                let shown = src.strip_prefix(root).unwrap_or(&src).display().to_string();
+                let base = root.canonicalize().unwrap_or_else(|_| root.to_owned());
+                let shown = src
+                    .strip_prefix(&base)
+                    .unwrap_or(&src)
+                    .display()
+                    .to_string();
                 return Err(format!(
                     "{} is older than {shown}: re-package the FMUs with `cargo xtask dist` (the main command is `cargo xtask dist && cargo run --release -p musclesim`)",
                     fmu.display()
@@ -120,4 +125,79 @@ fn newest_in(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::check_packaged;
+    use std::fs;
+    use std::time::{Duration, SystemTime};
+
+    fn touch(p: &std::path::Path, t: SystemTime) {
+        fs::File::options()
+            .write(true)
+            .open(p)
+            .and_then(|f| f.set_modified(t))
+            .unwrap();
+    }
+
+    #[test]
+    fn missing_stale_and_fresh_fmus() {
+        let root = std::env::temp_dir().join(format!("musclesim-dist-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&root);
+        for d in [
+            "xtask",
+            "crates/a-fmu/src",
+            "crates/a-fmu/tests",
+            "crates/phys/src",
+            "dist",
+        ] {
+            fs::create_dir_all(root.join(d)).unwrap();
+        }
+        fs::write(root.join("xtask/Cargo.toml"), "[package]\n").unwrap();
+        fs::write(
+            root.join("crates/a-fmu/Cargo.toml"),
+            "[package]\nname = \"a-fmu\"\n[dependencies]\nphys = { path = \"../phys\" }\n",
+        )
+        .unwrap();
+        fs::write(root.join("crates/a-fmu/src/lib.rs"), "").unwrap();
+        fs::write(root.join("crates/a-fmu/tests/t.rs"), "").unwrap();
+        fs::write(root.join("crates/phys/Cargo.toml"), "[package]\n").unwrap();
+        fs::write(root.join("crates/phys/src/lib.rs"), "").unwrap();
+        let e = check_packaged(&root).unwrap_err();
+        assert!(
+            e.starts_with("dist/a.fmu is missing") && e.contains("cargo xtask dist"),
+            "{e}"
+        );
+
+        let t0 = SystemTime::now() - Duration::from_secs(100);
+        for f in [
+            "crates/a-fmu/Cargo.toml",
+            "crates/a-fmu/src/lib.rs",
+            "crates/phys/Cargo.toml",
+            "crates/phys/src/lib.rs",
+        ] {
+            touch(&root.join(f), t0);
+        }
+        fs::write(root.join("dist/a.fmu"), "").unwrap();
+        touch(&root.join("dist/a.fmu"), t0 + Duration::from_secs(10));
+        // A test file newer than the FMU does not make it stale.
+        touch(
+            &root.join("crates/a-fmu/tests/t.rs"),
+            t0 + Duration::from_secs(20),
+        );
+        check_packaged(&root).unwrap();
+        // A source of a path dependency newer than the FMU does.
+        touch(
+            &root.join("crates/phys/src/lib.rs"),
+            t0 + Duration::from_secs(20),
+        );
+        let e = check_packaged(&root).unwrap_err();
+        assert!(
+            e.starts_with("dist/a.fmu is older than crates/phys/src/lib.rs")
+                && e.contains("cargo xtask dist"),
+            "{e}"
+        );
+        let _ = fs::remove_dir_all(&root);
+    }
 }

@@ -12,8 +12,8 @@ use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
 use musclesim::cycles::{run_steady, CycleSpec};
 use musclesim::fmu::Fmu;
-use musclesim::thesis::{MuscleOscillator, ThesisData};
 use musclesim::system::Algorithm;
+use musclesim::thesis::{MuscleOscillator, ThesisData};
 
 fn monolithic_p_star() -> f64 {
     let p = MuscleParams {

@@ -84,7 +84,11 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn control_condition_matches_thesis_and_library() {
     let p = control("P_star_W_per_kg");
-    assert!((p / 42.0 - 1.0).abs() <= 0.02, "control P* {p} vs 42 W/kg");
+    let thesis = common::thesis("ch3.control_p_star");
+    assert!(
+        (p / thesis - 1.0).abs() <= 0.02,
+        "control P* {p} vs {thesis} W/kg"
+    );
     // The co-simulation against the monolithic library solution of the same condition
     // (docs/master.md: P* within 0.01 % at the default coupling settings).
     let lib = library("fibre_bundle_fast", 0, 1.0, false);

@@ -85,9 +85,13 @@ impl Verdict {
                 )),
             }
         };
-        let (q, th, o, v) = (col("quantity")?, col("thesis")?, col("ours")?, col("verdict")?);
-        Ok(t
-            .rows
+        let (q, th, o, v) = (
+            col("quantity")?,
+            col("thesis")?,
+            col("ours")?,
+            col("verdict")?,
+        );
+        Ok(t.rows
             .iter()
             .map(|r| Verdict {
                 quantity: r[q].clone(),

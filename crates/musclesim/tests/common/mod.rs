@@ -14,6 +14,13 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// A value the thesis reports, from `data/thesis.toml` (`thesis("ch3.control_p_star")`).
+pub fn thesis(key: &str) -> f64 {
+    let path = root().join(musclesim::thesis::THESIS_FILE);
+    let data = musclesim::thesis::ThesisData::load(&path).expect("data/thesis.toml");
+    data.get(key).expect("a thesis value").value
+}
+
 /// A fresh directory under the target dir for one test.
 pub fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("musclesim-test-{}-{name}", std::process::id()));
