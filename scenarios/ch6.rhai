@@ -541,22 +541,23 @@ for sw in SWEEPS {
     let km = kmax[key].w;
     // A stiffness matches when it lies within 30 % of the thesis's value and is interior.
     let ok = km.interior && (km.k - th).abs() <= 0.3 * th;
-    md += `| k_t of the W* maximum, D ${sw[0]}, s = ${fmt(sw[1], 0)} | ${th} | ${fmt(km.k, 2)}${if km.interior { "" } else { " (at the sweep's edge)" }} | ${fmt(km.k - th, 2)} | ${if ok { "match" } else { "**mismatch**" }} |
-`;
+    md += compared(`k_t of the W* maximum, D ${sw[0]}, s = ${fmt(sw[1], 0)}`, `${th}`,
+                   `${fmt(km.k, 2)}${if km.interior { "" } else { " (at the sweep's edge)" }}`, fmt(km.k - th, 2), ok);
 }
 if !Q {
     for sw in [[0.3, 10.0, 0.5], [0.3, 100.0, 0.7]] {
         let km = kmax[`${sw[0]} ${sw[1]}`].eta;
         let ok = km.interior && (km.k - sw[2]).abs() <= 0.3 * sw[2];
-        md += `| k_t of the eta_abs maximum, D ${sw[0]}, s = ${fmt(sw[1], 0)} | ${sw[2]} | ${fmt(km.k, 2)}${if km.interior { "" } else { " (at the sweep's edge)" }} | ${fmt(km.k - sw[2], 2)} | ${if ok { "match" } else { "**mismatch**" }} |
-`;
+        md += compared(`k_t of the eta_abs maximum, D ${sw[0]}, s = ${fmt(sw[1], 0)}`, `${sw[2]}`,
+                       `${fmt(km.k, 2)}${if km.interior { "" } else { " (at the sweep's edge)" }}`, fmt(km.k - sw[2], 2), ok);
     }
 }
 if !Q {
     for sc in [10.0, 100.0] {
         let km = kmax[`0.46 ${sc}`].eta;
-        md += `| eta_abs maximum at the stiffest tendon, D 0.46, s = ${fmt(sc, 0)} | yes (highest k_t) | k_t = ${fmt(km.k, 2)}${if km.interior { " (interior)" } else { " (the sweep's edge)" }} | - | ${if !km.interior && km.k == KT[KT.len() - 1] { "match" } else { "**mismatch**" }} |
-`;
+        md += compared(`eta_abs maximum at the stiffest tendon, D 0.46, s = ${fmt(sc, 0)}`, "yes (highest k_t)",
+                       `k_t = ${fmt(km.k, 2)}${if km.interior { " (interior)" } else { " (the sweep's edge)" }}`, "-",
+                       !km.interior && km.k == KT[KT.len() - 1]);
     }
 }
 md += "\nTolerance (spec section 9): same sign and within max(2 points, 30 % of the thesis value); a stiffness within 30 % of the thesis's and inside the sweep. k_t maxima are the sweep's argmax refined by the parabola through its neighbours; the phase is re-solved at every k_t.\n\n";

@@ -61,7 +61,7 @@ write_text("s.txt", s);
     let s = std::fs::read_to_string(out.join("s.txt")).unwrap();
     assert_eq!(
         s,
-        "a;1;1.1;matches;true\nb | c;2;3;MISMATCH;false\nd;-12.0;-8.5;match;true\n"
+        "a;1;1.1;matches;true\nb | c;2;3;MISMATCH;false\nd;-12;-8.5;match;true\n"
     );
     let e = run(
         "t.rhai",
