@@ -80,9 +80,10 @@ fn library(preset: &str, n_masses: usize, scale: f64, history: bool) -> CycleSum
 #[test]
 fn control_condition_matches_thesis_and_library() {
     let p = control("P_star_W_per_kg");
+    let thesis = common::thesis("ch3.control_p_star");
     assert!(
-        relative_eq!(p, 42.0, max_relative = 0.02),
-        "control P* {p} vs 42 W/kg"
+        relative_eq!(p, thesis, max_relative = 0.02),
+        "control P* {p} vs {thesis} W/kg"
     );
     // The co-simulation against the monolithic library solution of the same condition
     // (docs/master.md: P* within 0.01 % at the default coupling settings).
