@@ -18,6 +18,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use libloading::Library;
 
+pub mod calls;
+pub mod golden;
 pub mod hostile;
 
 /// `fmi2Component`.
