@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use crate::calls::{get_int, get_str};
-use crate::{errors, Slave, Status, Vr, OK};
+use crate::{errors, Slave, Status, Vr, OK, WARNING};
 
 /// Running fingerprint of statuses and values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -106,6 +106,7 @@ pub fn read_all(s: &Slave, vars: &Readable, tr: &mut Trace) {
 /// FMU state is saved; at step `n / 2` it is serialized, deserialized and restored, and the
 /// run continues from the saved time (so the replayed steps are in the trace twice); at step
 /// `3 n / 4` the current state is taken and set again (a no-op that must change nothing).
+/// Every step must return fmi2OK or fmi2Warning (a trace of refused steps would prove little).
 pub fn run(
     s: &Slave,
     vars: &Readable,
@@ -124,7 +125,13 @@ pub fn run(
         for (r, v) in inputs(t) {
             tr.status(s.set_real(&[r], &[v]));
         }
-        tr.status(s.do_step(t, h));
+        let st = s.do_step(t, h);
+        assert!(
+            st == OK || st == WARNING,
+            "fmi2DoStep({t}, {h}) returned {st}: {}",
+            errors(&s.take_logs())
+        );
+        tr.status(st);
         k += 1;
         read_all(s, vars, &mut tr);
         if k == n / 4 && saved.is_none() {
