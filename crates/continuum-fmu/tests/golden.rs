@@ -6,17 +6,20 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
+use continuum_fmu::{vr, ContinuumFmu};
 use fmi2_slave::{Model, VarType};
 use fmi2_testkit::calls::{fresh, init, set_int, set_str};
 use fmi2_testkit::golden::{self, Readable};
 use fmi2_testkit::{errors, Fmu, Slave, OK};
-use continuum_fmu::{vr, ContinuumFmu};
 
 fn fmu() -> &'static Fmu {
     static FMU: OnceLock<Fmu> = OnceLock::new();
     FMU.get_or_init(|| {
-        Fmu::load(&fmi2_testkit::newest_cdylib_path("CONTINUUM_FMU_SO", "libcontinuum_fmu.so"))
-            .expect("load the continuum FMU binary")
+        Fmu::load(&fmi2_testkit::newest_cdylib_path(
+            "CONTINUUM_FMU_SO",
+            "libcontinuum_fmu.so",
+        ))
+        .expect("load the continuum FMU binary")
     })
 }
 
@@ -40,7 +43,12 @@ fn golden_file(name: &str) -> PathBuf {
 }
 
 fn slave(configure: &dyn Fn(&Slave)) -> Slave<'static> {
-    let s = fresh(fmu(), "continuum", &fmi2_slave::guid::<ContinuumFmu>(), None);
+    let s = fresh(
+        fmu(),
+        "continuum",
+        &fmi2_slave::guid::<ContinuumFmu>(),
+        None,
+    );
     assert_eq!(set_int(&s, vr::ELEMENT_ORDER, 1), OK);
     assert_eq!(set_int(&s, vr::REFINEMENT, 1), OK);
     configure(&s);

@@ -145,7 +145,12 @@ pub fn run(
                 let (st, bytes) = s.serialize(fs);
                 assert_eq!(st, OK, "fmi2SerializeFMUstate: {}", errors(&s.take_logs()));
                 let (st, mut restored) = s.deserialize(&bytes);
-                assert_eq!(st, OK, "fmi2DeSerializeFMUstate: {}", errors(&s.take_logs()));
+                assert_eq!(
+                    st,
+                    OK,
+                    "fmi2DeSerializeFMUstate: {}",
+                    errors(&s.take_logs())
+                );
                 tr.status(s.set_state(restored));
                 tr.status(s.free_state(&mut restored));
                 tr.status(s.free_state(&mut fs));

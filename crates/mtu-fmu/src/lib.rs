@@ -70,10 +70,11 @@ use muscle::params::MuscleParams;
 use muscle::simulation::Simulation;
 
 use input::InputTrack;
-use params::{Field, Layer};
+use params::{Field, Layer, Slot, FIELDS};
 
 /// Value references (stable: they are part of the model description).
 pub mod vr {
+    pub use crate::params::field_vr::*;
     /// input `excitation` [1]
     pub const EXCITATION: u32 = 0;
     /// input `mtu_length` [m]
@@ -111,44 +112,8 @@ pub mod vr {
     pub const PRESET: u32 = 200;
     /// parameter `curves` (String)
     pub const CURVES: u32 = 201;
-    /// parameter `fibre_type` (String)
-    pub const FIBRE_TYPE: u32 = 202;
     /// parameter `integrator` (String)
     pub const INTEGRATOR: u32 = 203;
-    /// parameter `n_masses` (Integer)
-    pub const N_MASSES: u32 = 210;
-    /// parameter `scale`
-    pub const SCALE: u32 = 211;
-    /// parameter `optimal_length` [m]
-    pub const OPTIMAL_LENGTH: u32 = 212;
-    /// parameter `max_isometric_stress` [Pa]
-    pub const MAX_ISOMETRIC_STRESS: u32 = 213;
-    /// parameter `density` [kg/m3]
-    pub const DENSITY: u32 = 214;
-    /// parameter `aspect_ratio`
-    pub const ASPECT_RATIO: u32 = 215;
-    /// parameter `max_strain_rate` [1/s]
-    pub const MAX_STRAIN_RATE: u32 = 216;
-    /// parameter `tau_act` [s]
-    pub const TAU_ACT: u32 = 217;
-    /// parameter `beta`
-    pub const BETA: u32 = 218;
-    /// parameter `damping`
-    pub const DAMPING: u32 = 219;
-    /// parameter `tendon` (Boolean)
-    pub const TENDON: u32 = 220;
-    /// parameter `tendon_slack_length` [m]
-    pub const TENDON_SLACK_LENGTH: u32 = 221;
-    /// parameter `tendon_stiffness_factor`
-    pub const TENDON_STIFFNESS_FACTOR: u32 = 222;
-    /// parameter `history_effects` (Boolean)
-    pub const HISTORY_EFFECTS: u32 = 223;
-    /// parameter `added_mass` [kg]
-    pub const ADDED_MASS: u32 = 224;
-    /// parameter `added_mass_index` (Integer)
-    pub const ADDED_MASS_INDEX: u32 = 225;
-    /// parameter `added_mass_distributed` (Boolean)
-    pub const ADDED_MASS_DISTRIBUTED: u32 = 226;
     /// parameter `probe_index` (Integer, tunable)
     pub const PROBE_INDEX: u32 = 230;
     /// parameter `initial_activation`
@@ -195,8 +160,10 @@ pub const METABOLIC_QUANTITIES: [(&str, &str, &str); 5] = [
     ),
 ];
 
-/// Version of this crate's serialized payload (inside the glue's envelope).
-pub const PAYLOAD_VERSION: u8 = 2;
+/// Version of this crate's serialized payload (inside the glue's envelope). Version 3 writes
+/// the parameter block in the order of the parameter table ([`params::FIELDS`]); a state of
+/// an older version is rejected with a message naming both versions.
+pub const PAYLOAD_VERSION: u8 = 3;
 
 /// Longest communication step accepted (s); a longer one returns fmi2Discard before the
 /// model changes (checked by the glue). The integrator needs at least `h / h_max` (`h_max` =
@@ -225,49 +192,6 @@ pub fn step_budget(n_masses: usize) -> u64 {
 
 /// The preset whose values are the declared start values.
 pub const DEFAULT_PRESET: &str = "rat_plantaris";
-
-/// Real model parameters: value reference, field.
-const REAL_FIELDS: [(u32, Field); 12] = [
-    (vr::SCALE, Field::Scale),
-    (vr::OPTIMAL_LENGTH, Field::OptimalLength),
-    (vr::MAX_ISOMETRIC_STRESS, Field::MaxIsometricStress),
-    (vr::DENSITY, Field::Density),
-    (vr::ASPECT_RATIO, Field::AspectRatio),
-    (vr::MAX_STRAIN_RATE, Field::MaxStrainRate),
-    (vr::TAU_ACT, Field::TauAct),
-    (vr::BETA, Field::Beta),
-    (vr::DAMPING, Field::Damping),
-    (vr::TENDON_SLACK_LENGTH, Field::TendonSlackLength),
-    (vr::TENDON_STIFFNESS_FACTOR, Field::TendonStiffnessFactor),
-    (vr::ADDED_MASS, Field::AddedMass),
-];
-
-fn real_field(p: &mut MuscleParams, f: Field) -> Option<&mut f64> {
-    Some(match f {
-        Field::Scale => &mut p.scale,
-        Field::OptimalLength => &mut p.optimal_length,
-        Field::MaxIsometricStress => &mut p.max_isometric_stress,
-        Field::Density => &mut p.density,
-        Field::AspectRatio => &mut p.aspect_ratio,
-        Field::MaxStrainRate => &mut p.max_strain_rate,
-        Field::TauAct => &mut p.tau_act,
-        Field::Beta => &mut p.beta,
-        Field::Damping => &mut p.damping,
-        Field::TendonSlackLength => &mut p.tendon_slack_length,
-        Field::TendonStiffnessFactor => &mut p.tendon_stiffness_factor,
-        Field::AddedMass => &mut p.added_mass,
-        _ => return None,
-    })
-}
-
-fn bool_field(p: &mut MuscleParams, r: u32) -> Option<(Field, &mut bool)> {
-    Some(match r {
-        vr::TENDON => (Field::Tendon, &mut p.tendon),
-        vr::HISTORY_EFFECTS => (Field::HistoryEffects, &mut p.history_effects),
-        vr::ADDED_MASS_DISTRIBUTED => (Field::AddedMassDistributed, &mut p.added_mass_distributed),
-        _ => return None,
-    })
-}
 
 /// The configuration a running simulation was built from (serialized with its snapshot).
 #[derive(Clone, Debug, PartialEq)]
@@ -693,56 +617,40 @@ impl MtuFmu {
         Ok(())
     }
 
+    /// The parameter block of the payload: the name, then every [`FIELDS`] entry in table
+    /// order.
     fn write_params(w: &mut ByteWriter, p: &MuscleParams) {
-        w.str(&p.name).str(params::fibre_name(p.fibre_type));
-        w.u64(p.n_masses as u64);
-        w.f64(p.scale)
-            .f64(p.optimal_length)
-            .f64(p.max_isometric_stress)
-            .f64(p.density)
-            .f64(p.aspect_ratio)
-            .f64(p.max_strain_rate)
-            .f64(p.tau_act)
-            .f64(p.beta)
-            .f64(p.damping)
-            .f64(p.added_mass);
-        w.u64(p.added_mass_index as u64);
-        w.bool(p.added_mass_distributed).bool(p.tendon);
-        w.f64(p.tendon_slack_length).f64(p.tendon_stiffness_factor);
-        w.bool(p.history_effects);
+        w.str(&p.name);
+        let mut p = p.clone();
+        for f in FIELDS {
+            match f.slot(&mut p) {
+                Slot::Real(x) => w.f64(*x),
+                Slot::Index(x) => w.u64(*x as u64),
+                Slot::Bool(x) => w.bool(*x),
+                Slot::Fibre(x) => w.str(params::fibre_name(*x)),
+            };
+        }
     }
 
     fn read_params(r: &mut ByteReader) -> ModelResult<MuscleParams> {
         let mut p = MuscleParams {
             name: r.str().map_err(state_err)?.to_owned(),
-            fibre_type: params::parse_fibre(r.str().map_err(state_err)?)
-                .map_err(ModelError::error)?,
             ..Default::default()
         };
-        let idx = |v: u64| {
-            usize::try_from(v).map_err(|_| ModelError::error("mtu payload: index out of range"))
-        };
-        p.n_masses = idx(r.u64().map_err(state_err)?)?;
-        for f in [
-            &mut p.scale,
-            &mut p.optimal_length,
-            &mut p.max_isometric_stress,
-            &mut p.density,
-            &mut p.aspect_ratio,
-            &mut p.max_strain_rate,
-            &mut p.tau_act,
-            &mut p.beta,
-            &mut p.damping,
-            &mut p.added_mass,
-        ] {
-            *f = r.f64().map_err(state_err)?;
+        for f in FIELDS {
+            match f.slot(&mut p) {
+                Slot::Real(x) => *x = r.f64().map_err(state_err)?,
+                Slot::Index(x) => {
+                    *x = usize::try_from(r.u64().map_err(state_err)?)
+                        .map_err(|_| ModelError::error("mtu payload: index out of range"))?
+                }
+                Slot::Bool(x) => *x = r.bool().map_err(state_err)?,
+                Slot::Fibre(x) => {
+                    *x = params::parse_fibre(r.str().map_err(state_err)?)
+                        .map_err(ModelError::error)?
+                }
+            }
         }
-        p.added_mass_index = idx(r.u64().map_err(state_err)?)?;
-        p.added_mass_distributed = r.bool().map_err(state_err)?;
-        p.tendon = r.bool().map_err(state_err)?;
-        p.tendon_slack_length = r.f64().map_err(state_err)?;
-        p.tendon_stiffness_factor = r.f64().map_err(state_err)?;
-        p.history_effects = r.bool().map_err(state_err)?;
         Ok(p)
     }
 }
@@ -788,14 +696,6 @@ impl Model for MtuFmu {
                 .depends_on(&[])
                 .description(desc)
         };
-        let par = |r: u32, name: &str, unit: &str, start: f64, desc: &str| {
-            Variable::real(r, name)
-                .parameter(Fixed)
-                .start(start)
-                .unit(unit)
-                .min(0.0)
-                .description(desc)
-        };
         let mut v = vec![
             Variable::real(EXCITATION, "excitation").input().start(0.0).unit("1").min(0.0).max(1.0)
                 .description("Neural excitation u in [0, 1], held constant over a step (a change restarts the integrator)"),
@@ -836,35 +736,12 @@ impl Model for MtuFmu {
                 .description("Name of a TOML preset in resources/presets/ (fibre_bundle_fast, fibre_bundle_slow, rat_plantaris); parameters set by the master override it"),
             Variable::string(CURVES, "curves").parameter(Fixed).start("")
                 .description("TOML curve set: empty = the thesis curves; a file in resources/curves/ (e.g. thesis.toml); or an absolute path"),
-            Variable::string(FIBRE_TYPE, "fibre_type").parameter(Fixed).start(params::fibre_name(p.fibre_type))
-                .description("Fibre type \"fast\" or \"slow\" (selects the metabolic constants)"),
             Variable::string(INTEGRATOR, "integrator").parameter(Fixed).start(Method::Auto.name())
                 .description("Integration method: auto (the default; under the prescribed MTU length it is Radau IIA), radau5 (Radau IIA, the reference), rodas4 (Rosenbrock RODAS4, one LU per step) or dopri5 (explicit Dormand-Prince 5(4), for the massless model only: it crawls on a stiff chain)"),
-            Variable::integer(N_MASSES, "n_masses").parameter(Fixed).start(p.n_masses as i32).min(0.0).max(256.0)
-                .description("Number of point masses N; 0 = massless root model"),
-            par(SCALE, "scale", "1", p.scale, "Geometric length scale s (> 0)").min(0.001).max(1000.0),
-            par(OPTIMAL_LENGTH, "optimal_length", "m", p.optimal_length, "Optimal length l0 at the root scale (> 0)").min(0.0001).max(10.0),
-            par(MAX_ISOMETRIC_STRESS, "max_isometric_stress", "Pa", p.max_isometric_stress, "Maximum isometric stress sigma0 (> 0)").min(1000.0).max(10000000.0),
-            par(DENSITY, "density", "kg/m3", p.density, "Muscle density rho (> 0)").min(100.0).max(100000.0),
-            par(ASPECT_RATIO, "aspect_ratio", "1", p.aspect_ratio, "Aspect ratio l0 / diameter (> 0)").min(0.1).max(10000.0),
-            par(MAX_STRAIN_RATE, "max_strain_rate", "1/s", p.max_strain_rate, "Maximum strain rate edot0 (> 0)").min(0.01).max(1000.0),
-            par(TAU_ACT, "tau_act", "s", p.tau_act, "Activation time constant tau_act (> 0)").min(0.0001).max(10.0),
-            par(BETA, "beta", "1", p.beta, "Deactivation ratio beta in (0, 1]").min(0.001).max(1.0),
-            par(DAMPING, "damping", "1", p.damping, "Non-dimensional parallel damping d").min(0.0).max(1000.0),
-            Variable::boolean(TENDON, "tendon").parameter(Fixed).start(p.tendon)
-                .description("Series tendon (spec section 6; needs n_masses >= 1)"),
-            par(TENDON_SLACK_LENGTH, "tendon_slack_length", "m", p.tendon_slack_length, "Tendon slack length at the root scale (> 0; scales with s)").min(0.0001).max(10.0),
-            par(TENDON_STIFFNESS_FACTOR, "tendon_stiffness_factor", "1", p.tendon_stiffness_factor, "Tendon stiffness factor k_t (> 0; scales the strain axis)").min(0.001).max(1000.0),
-            Variable::boolean(HISTORY_EFFECTS, "history_effects").parameter(Fixed).start(p.history_effects)
-                .description("History-dependent force enhancement and depression (spec section 7; massless model only)"),
-            par(ADDED_MASS, "added_mass", "kg", p.added_mass, "Added mass (Chapter 4), absolute").min(0.0).max(1000.0),
-            Variable::integer(ADDED_MASS_INDEX, "added_mass_index").parameter(Fixed).start(p.added_mass_index as i32).min(1.0).max(256.0)
-                .description("Point mass carrying lumped added mass, 1-based from the fixed end (9 of 16 = 56 %)"),
-            Variable::boolean(ADDED_MASS_DISTRIBUTED, "added_mass_distributed").parameter(Fixed).start(p.added_mass_distributed)
-                .description("Spread the added mass evenly over all point masses"),
             Variable::integer(PROBE_INDEX, "probe_index").parameter(Tunable).start(0).min(0.0).max(256.0)
                 .description("Point mass followed by the probe outputs, 1-based from the fixed end; 0 = mass N (the muscle's moving end)"),
-            par(INITIAL_ACTIVATION, "initial_activation", "1", 0.0, "Activation at the start time").min(0.0).max(1.0),
+            Variable::real(INITIAL_ACTIVATION, "initial_activation").parameter(Fixed).start(0.0).unit("1").min(0.0).max(1.0)
+                .description("Activation at the start time"),
             Variable::boolean(METABOLICS, "metabolics").parameter(Fixed).start(true)
                 .description("Integrate the six metabolic cost models (false: faster, metabolic outputs NaN)"),
             Variable::boolean(METABOLIC_HEAT_FLOOR, "metabolic_heat_floor").parameter(Fixed).start(false)
@@ -880,6 +757,9 @@ impl Model for MtuFmu {
             Variable::real(SCALED_TENDON_SLACK_LENGTH, "scaled_tendon_slack_length").calculated_parameter(Fixed).unit("m")
                 .description("Tendon slack length at the scale"),
         ]);
+        v.extend(FIELDS.iter().map(|f| f.variable(&p)));
+        // value-reference order (the order of the model description)
+        v.sort_by_key(|x| x.vr);
         v
     }
 
@@ -953,9 +833,11 @@ impl Model for MtuFmu {
     fn get_real(&mut self, r: u32) -> ModelResult<f64> {
         use vr::*;
         let t = self.sim.as_ref().map_or(self.start_time, |s| s.t());
-        if let Some(&(_, f)) = REAL_FIELDS.iter().find(|(v, _)| *v == r) {
-            let mut p = self.shown_params();
-            return Ok(real_field(&mut p, f).map_or(f64::NAN, |x| *x));
+        if let Some(f) = Field::from_vr(r) {
+            return match f.slot(&mut self.shown_params()) {
+                Slot::Real(x) => Ok(*x),
+                _ => Err(ModelError::error(format!("no Real variable with vr {r}"))),
+            };
         }
         Ok(match r {
             EXCITATION => self.excitation,
@@ -985,10 +867,11 @@ impl Model for MtuFmu {
 
     fn set_real(&mut self, r: u32, value: f64, _ctx: &mut Context) -> ModelResult {
         self.cache = Cache::default();
-        if let Some(&(_, f)) = REAL_FIELDS.iter().find(|(v, _)| *v == r) {
-            if let Some(x) = real_field(&mut self.layer.explicit, f) {
-                *x = value;
-            }
+        if let Some(f) = Field::from_vr(r) {
+            let Slot::Real(x) = f.slot(&mut self.layer.explicit) else {
+                return Err(ModelError::error(format!("no Real variable with vr {r}")));
+            };
+            *x = value;
             self.layer.mark(f);
             return Ok(());
         }
@@ -1006,10 +889,15 @@ impl Model for MtuFmu {
     }
 
     fn get_integer(&mut self, r: u32) -> ModelResult<i32> {
-        let p = self.shown_params();
+        if let Some(f) = Field::from_vr(r) {
+            return match f.slot(&mut self.shown_params()) {
+                Slot::Index(x) => Ok(*x as i32),
+                _ => Err(ModelError::error(format!(
+                    "no Integer variable with vr {r}"
+                ))),
+            };
+        }
         match r {
-            vr::N_MASSES => Ok(p.n_masses as i32),
-            vr::ADDED_MASS_INDEX => Ok(p.added_mass_index as i32),
             vr::PROBE_INDEX => Ok(self.probe_index),
             _ => Err(ModelError::error(format!(
                 "no Integer variable with vr {r}"
@@ -1019,16 +907,18 @@ impl Model for MtuFmu {
 
     fn set_integer(&mut self, r: u32, value: i32, _ctx: &mut Context) -> ModelResult {
         self.cache = Cache::default();
-        let as_index = |v: i32| usize::try_from(v).unwrap_or(0);
+        if let Some(f) = Field::from_vr(r) {
+            let Slot::Index(x) = f.slot(&mut self.layer.explicit) else {
+                return Err(ModelError::error(format!(
+                    "no Integer variable with vr {r}"
+                )));
+            };
+            // the declared minimum (checked by the glue) is not negative
+            *x = usize::try_from(value).unwrap_or(0);
+            self.layer.mark(f);
+            return Ok(());
+        }
         match r {
-            vr::N_MASSES => {
-                self.layer.explicit.n_masses = as_index(value);
-                self.layer.mark(Field::NMasses);
-            }
-            vr::ADDED_MASS_INDEX => {
-                self.layer.explicit.added_mass_index = as_index(value);
-                self.layer.mark(Field::AddedMassIndex);
-            }
             vr::PROBE_INDEX => {
                 if let Some(c) = &self.config {
                     self.check_probe(value, &c.params)?;
@@ -1045,9 +935,13 @@ impl Model for MtuFmu {
     }
 
     fn get_boolean(&mut self, r: u32) -> ModelResult<bool> {
-        let mut p = self.shown_params();
-        if let Some((_, b)) = bool_field(&mut p, r) {
-            return Ok(*b);
+        if let Some(f) = Field::from_vr(r) {
+            return match f.slot(&mut self.shown_params()) {
+                Slot::Bool(x) => Ok(*x),
+                _ => Err(ModelError::error(format!(
+                    "no Boolean variable with vr {r}"
+                ))),
+            };
         }
         match r {
             vr::METABOLICS => Ok(self.metabolics),
@@ -1061,8 +955,13 @@ impl Model for MtuFmu {
 
     fn set_boolean(&mut self, r: u32, value: bool, _ctx: &mut Context) -> ModelResult {
         self.cache = Cache::default();
-        if let Some((f, b)) = bool_field(&mut self.layer.explicit, r) {
-            *b = value;
+        if let Some(f) = Field::from_vr(r) {
+            let Slot::Bool(x) = f.slot(&mut self.layer.explicit) else {
+                return Err(ModelError::error(format!(
+                    "no Boolean variable with vr {r}"
+                )));
+            };
+            *x = value;
             self.layer.mark(f);
             return Ok(());
         }
@@ -1080,10 +979,15 @@ impl Model for MtuFmu {
     }
 
     fn get_string(&mut self, r: u32) -> ModelResult<String> {
+        if let Some(f) = Field::from_vr(r) {
+            return match f.slot(&mut self.shown_params()) {
+                Slot::Fibre(x) => Ok(params::fibre_name(*x).to_owned()),
+                _ => Err(ModelError::error(format!("no String variable with vr {r}"))),
+            };
+        }
         match r {
             vr::PRESET => Ok(self.layer.preset.clone()),
             vr::CURVES => Ok(self.curves.clone()),
-            vr::FIBRE_TYPE => Ok(params::fibre_name(self.shown_params().fibre_type).to_owned()),
             vr::INTEGRATOR => Ok(self.integrator.name().to_owned()),
             _ => Err(ModelError::error(format!("no String variable with vr {r}"))),
         }
@@ -1091,6 +995,14 @@ impl Model for MtuFmu {
 
     fn set_string(&mut self, r: u32, value: &str, _ctx: &mut Context) -> ModelResult {
         self.cache = Cache::default();
+        if let Some(f) = Field::from_vr(r) {
+            let Slot::Fibre(x) = f.slot(&mut self.layer.explicit) else {
+                return Err(ModelError::error(format!("no String variable with vr {r}")));
+            };
+            *x = params::parse_fibre(value).map_err(ModelError::error)?;
+            self.layer.mark(f);
+            return Ok(());
+        }
         match r {
             vr::PRESET => {
                 self.layer.preset = value.to_owned();
@@ -1099,11 +1011,6 @@ impl Model for MtuFmu {
                 self.preset = params::load_preset(self.resource_dir.as_deref(), value);
             }
             vr::CURVES => self.curves = value.to_owned(),
-            vr::FIBRE_TYPE => {
-                self.layer.explicit.fibre_type =
-                    params::parse_fibre(value).map_err(ModelError::error)?;
-                self.layer.mark(Field::FibreType);
-            }
             vr::INTEGRATOR => {
                 self.integrator = Method::from_name("integrator", value).map_err(lib_err)?;
             }

@@ -12,94 +12,147 @@
 
 use std::path::{Path, PathBuf};
 
+use fmi2_slave::{Variability, Variable};
 use muscle::metabolics::FibreType;
 use muscle::params::{preset_toml, MuscleParams, PRESETS};
 
-/// The model parameters of [`MuscleParams`] that the FMU exposes (all but `name`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Field {
-    /// `n_masses`
-    NMasses,
-    /// `scale`
-    Scale,
-    /// `optimal_length`
-    OptimalLength,
-    /// `max_isometric_stress`
-    MaxIsometricStress,
-    /// `density`
-    Density,
-    /// `aspect_ratio`
-    AspectRatio,
-    /// `max_strain_rate`
-    MaxStrainRate,
-    /// `tau_act`
-    TauAct,
-    /// `beta`
-    Beta,
-    /// `damping`
-    Damping,
-    /// `tendon`
-    Tendon,
-    /// `tendon_slack_length`
-    TendonSlackLength,
-    /// `tendon_stiffness_factor`
-    TendonStiffnessFactor,
-    /// `history_effects`
-    HistoryEffects,
-    /// `added_mass`
-    AddedMass,
-    /// `added_mass_index`
-    AddedMassIndex,
-    /// `added_mass_distributed`
-    AddedMassDistributed,
-    /// `fibre_type`
-    FibreType,
+/// Where a model parameter lives in [`MuscleParams`], by its FMI base type.
+#[derive(Debug)]
+pub enum Slot<'a> {
+    /// A Real parameter.
+    Real(&'a mut f64),
+    /// An Integer parameter stored as a count or a 1-based index.
+    Index(&'a mut usize),
+    /// A Boolean parameter.
+    Bool(&'a mut bool),
+    /// The String parameter `fibre_type` (`"fast"` / `"slow"`).
+    Fibre(&'a mut FibreType),
 }
 
-/// Every field, in declaration order (the bit of a field in [`Layer::set`] is its index).
-pub const FIELDS: [Field; 18] = [
-    Field::NMasses,
-    Field::Scale,
-    Field::OptimalLength,
-    Field::MaxIsometricStress,
-    Field::Density,
-    Field::AspectRatio,
-    Field::MaxStrainRate,
-    Field::TauAct,
-    Field::Beta,
-    Field::Damping,
-    Field::Tendon,
-    Field::TendonSlackLength,
-    Field::TendonStiffnessFactor,
-    Field::HistoryEffects,
-    Field::AddedMass,
-    Field::AddedMassIndex,
-    Field::AddedMassDistributed,
-    Field::FibreType,
-];
+/// The model parameters of [`MuscleParams`] that the FMU exposes (all but `name`), one
+/// declaration each: the [`Field`] (its bit in [`Layer::set`] is its position here), the
+/// `MuscleParams` field (also the variable name), the value reference, the [`Slot`] kind and
+/// the remaining model-description attributes (unit, range, description). The start value
+/// is the field's value in the default preset. Everything else (value references,
+/// variables, get/set dispatch, the override layer, the serialized parameter block) is
+/// generated from this table.
+macro_rules! muscle_parameters {
+    ($( $variant:ident => $field:ident, $vr:ident = $vrn:literal, $kind:ident, $attrs:expr; )*) => {
+        /// The model parameters of [`MuscleParams`] that the FMU exposes (all but `name`).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        #[repr(u8)]
+        pub enum Field {
+            $(
+                #[doc = concat!("`", stringify!($field), "`")]
+                $variant,
+            )*
+        }
 
-/// Copies one field from `src` to `dst`.
-pub fn copy_field(dst: &mut MuscleParams, src: &MuscleParams, f: Field) {
-    match f {
-        Field::NMasses => dst.n_masses = src.n_masses,
-        Field::Scale => dst.scale = src.scale,
-        Field::OptimalLength => dst.optimal_length = src.optimal_length,
-        Field::MaxIsometricStress => dst.max_isometric_stress = src.max_isometric_stress,
-        Field::Density => dst.density = src.density,
-        Field::AspectRatio => dst.aspect_ratio = src.aspect_ratio,
-        Field::MaxStrainRate => dst.max_strain_rate = src.max_strain_rate,
-        Field::TauAct => dst.tau_act = src.tau_act,
-        Field::Beta => dst.beta = src.beta,
-        Field::Damping => dst.damping = src.damping,
-        Field::Tendon => dst.tendon = src.tendon,
-        Field::TendonSlackLength => dst.tendon_slack_length = src.tendon_slack_length,
-        Field::TendonStiffnessFactor => dst.tendon_stiffness_factor = src.tendon_stiffness_factor,
-        Field::HistoryEffects => dst.history_effects = src.history_effects,
-        Field::AddedMass => dst.added_mass = src.added_mass,
-        Field::AddedMassIndex => dst.added_mass_index = src.added_mass_index,
-        Field::AddedMassDistributed => dst.added_mass_distributed = src.added_mass_distributed,
-        Field::FibreType => dst.fibre_type = src.fibre_type,
+        /// Every field, in declaration order (the bit of a field in [`Layer::set`] is its
+        /// index).
+        pub const FIELDS: &[Field] = &[$(Field::$variant),*];
+
+        /// Value references of the model parameters (part of the model description).
+        pub mod field_vr {
+            $(
+                #[doc = concat!("parameter `", stringify!($field), "`")]
+                pub const $vr: u32 = $vrn;
+            )*
+        }
+
+        impl Field {
+            /// The field with value reference `vr`, if it is a model parameter.
+            pub fn from_vr(vr: u32) -> Option<Field> {
+                match vr {
+                    $($vrn => Some(Field::$variant),)*
+                    _ => None,
+                }
+            }
+            /// Its value reference.
+            pub fn vr(self) -> u32 {
+                match self {
+                    $(Field::$variant => $vrn,)*
+                }
+            }
+            /// Its variable name (the `MuscleParams` field).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Field::$variant => stringify!($field),)*
+                }
+            }
+            /// Its storage in `p`.
+            pub fn slot(self, p: &mut MuscleParams) -> Slot<'_> {
+                match self {
+                    $(Field::$variant => Slot::$kind(&mut p.$field),)*
+                }
+            }
+            /// Copies this field from `src` to `dst`.
+            pub fn copy(self, dst: &mut MuscleParams, src: &MuscleParams) {
+                match self {
+                    $(Field::$variant => dst.$field = src.$field,)*
+                }
+            }
+            fn attributes(self) -> fn(Variable) -> Variable {
+                match self {
+                    $(Field::$variant => $attrs,)*
+                }
+            }
+        }
+    };
+}
+
+muscle_parameters! {
+    NMasses => n_masses, N_MASSES = 210, Index, |v| v.min(0.0).max(256.0)
+        .description("Number of point masses N; 0 = massless root model");
+    Scale => scale, SCALE = 211, Real, |v| v.unit("1").min(0.001).max(1000.0)
+        .description("Geometric length scale s (> 0)");
+    OptimalLength => optimal_length, OPTIMAL_LENGTH = 212, Real, |v| v.unit("m").min(0.0001).max(10.0)
+        .description("Optimal length l0 at the root scale (> 0)");
+    MaxIsometricStress => max_isometric_stress, MAX_ISOMETRIC_STRESS = 213, Real, |v| v.unit("Pa").min(1000.0).max(10000000.0)
+        .description("Maximum isometric stress sigma0 (> 0)");
+    Density => density, DENSITY = 214, Real, |v| v.unit("kg/m3").min(100.0).max(100000.0)
+        .description("Muscle density rho (> 0)");
+    AspectRatio => aspect_ratio, ASPECT_RATIO = 215, Real, |v| v.unit("1").min(0.1).max(10000.0)
+        .description("Aspect ratio l0 / diameter (> 0)");
+    MaxStrainRate => max_strain_rate, MAX_STRAIN_RATE = 216, Real, |v| v.unit("1/s").min(0.01).max(1000.0)
+        .description("Maximum strain rate edot0 (> 0)");
+    TauAct => tau_act, TAU_ACT = 217, Real, |v| v.unit("s").min(0.0001).max(10.0)
+        .description("Activation time constant tau_act (> 0)");
+    Beta => beta, BETA = 218, Real, |v| v.unit("1").min(0.001).max(1.0)
+        .description("Deactivation ratio beta in (0, 1]");
+    Damping => damping, DAMPING = 219, Real, |v| v.unit("1").min(0.0).max(1000.0)
+        .description("Non-dimensional parallel damping d");
+    Tendon => tendon, TENDON = 220, Bool, |v| v
+        .description("Series tendon (spec section 6; needs n_masses >= 1)");
+    TendonSlackLength => tendon_slack_length, TENDON_SLACK_LENGTH = 221, Real, |v| v.unit("m").min(0.0001).max(10.0)
+        .description("Tendon slack length at the root scale (> 0; scales with s)");
+    TendonStiffnessFactor => tendon_stiffness_factor, TENDON_STIFFNESS_FACTOR = 222, Real, |v| v.unit("1").min(0.001).max(1000.0)
+        .description("Tendon stiffness factor k_t (> 0; scales the strain axis)");
+    HistoryEffects => history_effects, HISTORY_EFFECTS = 223, Bool, |v| v
+        .description("History-dependent force enhancement and depression (spec section 7; massless model only)");
+    AddedMass => added_mass, ADDED_MASS = 224, Real, |v| v.unit("kg").min(0.0).max(1000.0)
+        .description("Added mass (Chapter 4), absolute");
+    AddedMassIndex => added_mass_index, ADDED_MASS_INDEX = 225, Index, |v| v.min(1.0).max(256.0)
+        .description("Point mass carrying lumped added mass, 1-based from the fixed end (9 of 16 = 56 %)");
+    AddedMassDistributed => added_mass_distributed, ADDED_MASS_DISTRIBUTED = 226, Bool, |v| v
+        .description("Spread the added mass evenly over all point masses");
+    FibreType => fibre_type, FIBRE_TYPE = 202, Fibre, |v| v
+        .description("Fibre type \"fast\" or \"slow\" (selects the metabolic constants)");
+}
+
+impl Field {
+    /// The fixed parameter declared for this field, with the value in `start` as its start
+    /// value.
+    pub fn variable(self, start: &MuscleParams) -> Variable {
+        let (vr, name) = (self.vr(), self.name());
+        let mut p = start.clone();
+        let v = match self.slot(&mut p) {
+            Slot::Real(x) => Variable::real(vr, name).start(*x),
+            Slot::Index(x) => Variable::integer(vr, name).start(*x as i32),
+            Slot::Bool(x) => Variable::boolean(vr, name).start(*x),
+            Slot::Fibre(x) => Variable::string(vr, name).start(fibre_name(*x)),
+        };
+        (self.attributes())(v.parameter(Variability::Fixed))
     }
 }
 
@@ -137,9 +190,9 @@ impl Layer {
     /// The preset with the explicit values applied.
     pub fn apply(&self, preset: &MuscleParams) -> MuscleParams {
         let mut p = preset.clone();
-        for f in FIELDS {
+        for &f in FIELDS {
             if self.is_set(f) {
-                copy_field(&mut p, &self.explicit, f);
+                f.copy(&mut p, &self.explicit);
             }
         }
         p

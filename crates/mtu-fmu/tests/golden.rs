@@ -77,7 +77,10 @@ fn chain_with_tendon() {
 fn massless_history_rodas4_no_metabolics() {
     let s = slave(&|s| {
         assert_eq!(set_int(s, vr::N_MASSES, 0), OK);
-        assert_eq!(s.set_boolean(&[vr::HISTORY_EFFECTS, vr::METABOLICS], &[1, 0]), OK);
+        assert_eq!(
+            s.set_boolean(&[vr::HISTORY_EFFECTS, vr::METABOLICS], &[1, 0]),
+            OK
+        );
         assert_eq!(set_str(s, vr::INTEGRATOR, "rodas4"), OK);
         assert_eq!(s.set_real(&[vr::INITIAL_ACTIVATION], &[0.2]), OK);
     });
@@ -92,9 +95,15 @@ fn fast_preset_added_mass_overrides() {
         assert_eq!(set_str(s, vr::PRESET, "fibre_bundle_fast"), OK);
         assert_eq!(set_int(s, vr::N_MASSES, 3), OK);
         assert_eq!(set_int(s, vr::ADDED_MASS_INDEX, 2), OK);
-        assert_eq!(s.set_real(&[vr::ADDED_MASS, vr::DAMPING], &[1e-4, 0.05]), OK);
         assert_eq!(
-            s.set_boolean(&[vr::METABOLIC_HEAT_FLOOR, vr::METABOLIC_NO_NEGATIVE_POWER], &[1, 1]),
+            s.set_real(&[vr::ADDED_MASS, vr::DAMPING], &[1e-4, 0.05]),
+            OK
+        );
+        assert_eq!(
+            s.set_boolean(
+                &[vr::METABOLIC_HEAT_FLOOR, vr::METABOLIC_NO_NEGATIVE_POWER],
+                &[1, 1]
+            ),
             OK
         );
         assert_eq!(set_str(s, vr::FIBRE_TYPE, "slow"), OK);

@@ -15,8 +15,11 @@ use oscillator_fmu::{vr, Oscillator};
 fn fmu() -> &'static Fmu {
     static FMU: OnceLock<Fmu> = OnceLock::new();
     FMU.get_or_init(|| {
-        Fmu::load(&fmi2_testkit::cdylib_path("OSCILLATOR_FMU_SO", "liboscillator_fmu.so"))
-            .expect("load the oscillator FMU binary")
+        Fmu::load(&fmi2_testkit::cdylib_path(
+            "OSCILLATOR_FMU_SO",
+            "liboscillator_fmu.so",
+        ))
+        .expect("load the oscillator FMU binary")
     })
 }
 
@@ -71,7 +74,10 @@ fn explicit_parameters() {
 fn scaled_parameters() {
     let s = slave(&|s| {
         assert_eq!(s.set_boolean(&[vr::USE_SCALING], &[1]), OK);
-        assert_eq!(s.set_real(&[vr::SCALE, vr::INITIAL_POSITION], &[2.0, 0.05]), OK);
+        assert_eq!(
+            s.set_real(&[vr::SCALE, vr::INITIAL_POSITION], &[2.0, 0.05]),
+            OK
+        );
     });
     let tr = golden::run(&s, &readable(), 0.0, 2e-3, 150, &force);
     golden::check(&golden_file("scaled_parameters"), &tr);
