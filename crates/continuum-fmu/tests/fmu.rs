@@ -1,7 +1,6 @@
 //! FMU-level tests of the continuum FMU: the built `libcontinuum_fmu.so` is loaded and driven
 //! like a master (coarse Q1-P0 mesh, refinement 1, so the whole file runs in seconds).
 
-use std::ffi::CString;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -10,6 +9,7 @@ use continuum::material::Materials;
 use continuum::mesh::{Geometry, Mesh, Resolution};
 use continuum::sim::{Protocol, Scheme, Simulation};
 use continuum_fmu::{vr, ContinuumFmu};
+use fmi2_testkit::calls::{get, set_int, set_str};
 use fmi2_testkit::{errors, Fmu, Slave, DISCARD, ERROR, OK};
 
 const PI: f64 = std::f64::consts::PI;
@@ -24,18 +24,6 @@ fn so_path() -> PathBuf {
 fn fmu() -> &'static Fmu {
     static FMU: OnceLock<Fmu> = OnceLock::new();
     FMU.get_or_init(|| Fmu::load(&so_path()).expect("load the continuum FMU binary"))
-}
-
-fn set_int(s: &Slave, r: u32, v: i32) -> i32 {
-    // SAFETY: valid component, one value reference and one value.
-    unsafe { (s.fmu.fmi2SetInteger)(s.c, &r, 1, &v) }
-}
-
-fn set_str(s: &Slave, r: u32, v: &str) -> i32 {
-    let c = CString::new(v).expect("string");
-    let p = c.as_ptr();
-    // SAFETY: valid component, one value reference and one NUL-terminated string.
-    unsafe { (s.fmu.fmi2SetString)(s.c, &r, 1, &p) }
 }
 
 /// Instantiated with the coarse Q1-P0 mesh, `scheme`, `scale`; initialized.
@@ -56,12 +44,6 @@ fn started(name: &str, scheme: &str, scale: f64) -> Slave<'static> {
     assert_eq!(s.enter_init(), OK);
     assert_eq!(s.exit_init(), OK, "{}", errors(&s.take_logs()));
     s
-}
-
-fn get(s: &Slave, r: u32) -> f64 {
-    let (st, v) = s.get_real(&[r]);
-    assert_eq!(st, OK, "get vr {r}: {}", errors(&s.take_logs()));
-    v[0]
 }
 
 /// The Chapter 5 protocol signals: l(t) = L (1 + eps sin(4 pi t)) with its two

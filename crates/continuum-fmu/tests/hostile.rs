@@ -7,6 +7,7 @@ use std::sync::OnceLock;
 use std::time::Duration;
 
 use continuum_fmu::{vr, ContinuumFmu};
+use fmi2_testkit::calls::set_int;
 use fmi2_testkit::hostile::{self, within};
 use fmi2_testkit::{errors, Fmu, Slave, DISCARD, ERROR, OK};
 
@@ -32,11 +33,6 @@ fn call_limit() -> Duration {
     } else {
         Duration::from_secs(120)
     }
-}
-
-fn set_int(s: &Slave, r: u32, v: i32) -> i32 {
-    // SAFETY: valid component, one value reference and one value.
-    unsafe { (s.fmu.fmi2SetInteger)(s.c, &r, 1, &v) }
 }
 
 /// Instantiated with the smallest mesh (Q1-P0, refinement 1), nothing else set.

@@ -1,11 +1,12 @@
 //! FMU-level tests: the built `libmtu_fmu.so` is loaded with libloading and driven like a
 //! master (fmi2-testkit, real variadic C logger).
 
-use std::ffi::{c_int, CStr, CString};
+use std::ffi::{c_int, CStr};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use fmi2_testkit::{check_rejected, errors, Fmu, Rejected, Slave, Vr, DISCARD, ERROR, FATAL, OK};
+use fmi2_testkit::calls::{get, get_int, get_str, set_int, set_str};
+use fmi2_testkit::{check_rejected, errors, Fmu, Rejected, Slave, DISCARD, ERROR, FATAL, OK};
 use mtu_fmu::input::{hermite, InputTrack};
 use mtu_fmu::{vr, MtuFmu};
 use muscle::chain::{Chain, EndCondition, Motion};
@@ -51,40 +52,13 @@ enum P {
     S(u32, &'static str),
 }
 
-fn set_integer(s: &Slave, r: Vr, v: i32) -> i32 {
-    unsafe { (s.fmu.fmi2SetInteger)(s.c, &r, 1, &v) }
-}
-
-fn get_integer(s: &Slave, r: Vr) -> (i32, i32) {
-    let mut v = -7;
-    let st = unsafe { (s.fmu.fmi2GetInteger)(s.c, &r, 1, &mut v) };
-    (st, v)
-}
-
-fn set_string(s: &Slave, r: Vr, v: &str) -> i32 {
-    let c = CString::new(v).unwrap();
-    let p = c.as_ptr();
-    unsafe { (s.fmu.fmi2SetString)(s.c, &r, 1, &p) }
-}
-
-fn get_string(s: &Slave, r: Vr) -> (i32, String) {
-    let mut p: *const std::ffi::c_char = std::ptr::null();
-    let st = unsafe { (s.fmu.fmi2GetString)(s.c, &r, 1, &mut p) };
-    let v = if p.is_null() {
-        String::new()
-    } else {
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    };
-    (st, v)
-}
-
 fn apply(s: &Slave, params: &[P]) {
     for p in params {
         let st = match *p {
             P::R(r, v) => s.set_real(&[r], &[v]),
-            P::I(r, v) => set_integer(s, r, v),
+            P::I(r, v) => set_int(s, r, v),
             P::B(r, v) => s.set_boolean(&[r], &[c_int::from(v)]),
-            P::S(r, v) => set_string(s, r, v),
+            P::S(r, v) => set_str(s, r, v),
         };
         assert_eq!(st, OK, "set {p:?}: {:?}", s.take_logs());
     }
@@ -98,12 +72,6 @@ fn started(params: &[P]) -> Slave<'static> {
     assert_eq!(s.enter_init(), OK);
     assert_eq!(s.exit_init(), OK, "{:?}", s.take_logs());
     s
-}
-
-fn get(s: &Slave, r: u32) -> f64 {
-    let (st, v) = s.get_real(&[r]);
-    assert_eq!(st, OK, "get vr {r}: {:?}", s.take_logs());
-    v[0]
 }
 
 /// Every Real output (value references from the model's own table).
@@ -320,7 +288,7 @@ fn shipped_resources_equal_the_library_data_and_start_values_are_the_default_pre
     assert_eq!(get(&s, vr::OPTIMAL_LENGTH), p.optimal_length);
     assert_eq!(get(&s, vr::MAX_ISOMETRIC_STRESS), p.max_isometric_stress);
     assert_eq!(get(&s, vr::TAU_ACT), p.tau_act);
-    assert_eq!(get_integer(&s, vr::N_MASSES), (OK, 16));
+    assert_eq!(get_int(&s, vr::N_MASSES), (OK, 16));
     assert_eq!(get(&s, vr::MTU_LENGTH), p.derived().l0);
     // Table 4.1: m_m = 5.71e-4 kg, F0 = 4.89 N
     assert!((get(&s, vr::MUSCLE_MASS) - 5.71e-4).abs() < 1e-9);
@@ -333,10 +301,10 @@ fn preset_selects_the_base_and_explicit_parameters_override_it() {
     let s = new_slave("preset");
     // overrides first, preset afterwards: order does not matter
     assert_eq!(s.set_real(&[vr::DAMPING], &[0.08]), OK);
-    assert_eq!(set_integer(&s, vr::N_MASSES, 4), OK);
+    assert_eq!(set_int(&s, vr::N_MASSES, 4), OK);
     // setting a value equal to the default preset's still overrides
     assert_eq!(s.set_real(&[vr::TAU_ACT], &[0.033]), OK);
-    assert_eq!(set_string(&s, vr::PRESET, "fibre_bundle_slow"), OK);
+    assert_eq!(set_str(&s, vr::PRESET, "fibre_bundle_slow"), OK);
     assert_eq!(s.set_real(&[vr::MTU_LENGTH], &[slow.optimal_length]), OK);
     assert_eq!(s.setup(0.0, None), OK);
     assert_eq!(s.enter_init(), OK);
@@ -345,10 +313,10 @@ fn preset_selects_the_base_and_explicit_parameters_override_it() {
     assert_eq!(get(&s, vr::TAU_ACT), 0.033);
     assert_eq!(get(&s, vr::MAX_STRAIN_RATE), slow.max_strain_rate);
     assert_eq!(get(&s, vr::OPTIMAL_LENGTH), slow.optimal_length);
-    assert_eq!(get_integer(&s, vr::N_MASSES), (OK, 4));
-    assert_eq!(get_string(&s, vr::FIBRE_TYPE), (OK, "slow".to_string()));
+    assert_eq!(get_int(&s, vr::N_MASSES), (OK, 4));
+    assert_eq!(get_str(&s, vr::FIBRE_TYPE), (OK, "slow".to_string()));
     assert_eq!(
-        get_string(&s, vr::PRESET),
+        get_str(&s, vr::PRESET),
         (OK, "fibre_bundle_slow".to_string())
     );
     let d = MuscleParams {
@@ -358,9 +326,9 @@ fn preset_selects_the_base_and_explicit_parameters_override_it() {
     .derived();
     assert_eq!(get(&s, vr::MUSCLE_MASS), d.mass);
     // the simulation really uses them: 4 masses -> probe 4 is the end, at mtu_length
-    assert_eq!(set_integer(&s, vr::PROBE_INDEX, 4), OK);
+    assert_eq!(set_int(&s, vr::PROBE_INDEX, 4), OK);
     assert_eq!(get(&s, vr::PROBE_POSITION), slow.optimal_length);
-    assert_eq!(set_integer(&s, vr::PROBE_INDEX, 5), ERROR);
+    assert_eq!(set_int(&s, vr::PROBE_INDEX, 5), ERROR);
     assert!(errors(&s.take_logs()).contains("probe_index"));
 }
 
@@ -412,7 +380,7 @@ fn invalid_parameters_are_rejected_at_exit_initialization_naming_the_field() {
     }
     // a bad fibre type is rejected when set
     let s = new_slave("fibre");
-    assert_eq!(set_string(&s, vr::FIBRE_TYPE, "medium"), ERROR);
+    assert_eq!(set_str(&s, vr::FIBRE_TYPE, "medium"), ERROR);
     assert!(errors(&s.take_logs()).contains("`fibre_type`"));
 }
 
@@ -601,9 +569,9 @@ fn get_set_state_is_bit_identical() {
     let second = run(&s);
     assert_eq!(first, second);
     // also after the tunable probe index changed
-    assert_eq!(set_integer(&s, vr::PROBE_INDEX, 3), OK);
+    assert_eq!(set_int(&s, vr::PROBE_INDEX, 3), OK);
     assert_eq!(s.set_state(saved), OK);
-    assert_eq!(get_integer(&s, vr::PROBE_INDEX), (OK, 9));
+    assert_eq!(get_int(&s, vr::PROBE_INDEX), (OK, 9));
     assert_eq!(run(&s), first);
     assert_eq!(s.free_state(&mut saved), OK);
 }
@@ -626,7 +594,7 @@ fn serialized_state_round_trips_across_instances() {
     assert_eq!(b.set_state(st_b), OK);
     assert_eq!(outputs(&a), outputs(&b));
     assert_eq!(get(&b, vr::DAMPING), 0.05);
-    assert_eq!(get_integer(&b, vr::N_MASSES), (OK, 16));
+    assert_eq!(get_int(&b, vr::N_MASSES), (OK, 16));
     for k in 120..200 {
         drive(&a, k, 1, true);
         drive(&b, k, 1, true);
@@ -662,7 +630,7 @@ fn serialized_state_round_trips_across_instances() {
     assert!(errors(&c.take_logs()).contains("checksum"));
     // a state saved before initialization round-trips too
     let fresh = new_slave("fresh");
-    assert_eq!(set_string(&fresh, vr::PRESET, "fibre_bundle_slow"), OK);
+    assert_eq!(set_str(&fresh, vr::PRESET, "fibre_bundle_slow"), OK);
     let (_, mut st0) = fresh.get_state();
     let (_, bytes0) = fresh.serialize(st0);
     let (s, mut st0b) = c.deserialize(&bytes0);
@@ -671,7 +639,7 @@ fn serialized_state_round_trips_across_instances() {
     assert_eq!(c.setup(0.0, None), OK);
     assert_eq!(c.enter_init(), OK);
     assert_eq!(
-        get_string(&c, vr::PRESET),
+        get_str(&c, vr::PRESET),
         (OK, "fibre_bundle_slow".to_string()),
         "{:?}",
         c.take_logs()
@@ -837,12 +805,12 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
         ),
         (
             "fixed integer after init",
-            |s| set_integer(s, vr::N_MASSES, 3),
+            |s| set_int(s, vr::N_MASSES, 3),
             "is a fixed parameter",
         ),
         (
             "fixed string after init",
-            |s| set_string(s, vr::PRESET, "rat_plantaris"),
+            |s| set_str(s, vr::PRESET, "rat_plantaris"),
             "is a fixed parameter",
         ),
         (
@@ -857,7 +825,7 @@ fn bad_input_gets_the_right_status_and_a_logged_reason() {
         ),
         (
             "probe beyond N",
-            |s| set_integer(s, vr::PROBE_INDEX, 20),
+            |s| set_int(s, vr::PROBE_INDEX, 20),
             "`probe_index`",
         ),
         (
@@ -973,7 +941,7 @@ fn random_call_sequences_never_crash() {
         if slaves.is_empty() || (slaves.len() < 3 && rng.below(60) == 0) {
             let s = new_slave("random");
             // keep the muscles small so that the sequence is fast
-            set_integer(&s, vr::N_MASSES, rng.below(4) as i32);
+            set_int(&s, vr::N_MASSES, rng.below(4) as i32);
             slaves.push(s);
             last.push(FRESH);
             continue;
@@ -1074,8 +1042,8 @@ fn random_call_sequences_never_crash() {
                 s.get_output_derivatives(&[rng.vr()], &[rng.below(3) as i32])
                     .0
             }
-            26 => set_integer(s, rng.vr(), rng.below(40) as i32 - 3),
-            27 => get_integer(s, rng.vr()).0,
+            26 => set_int(s, rng.vr(), rng.below(40) as i32 - 3),
+            27 => get_int(s, rng.vr()).0,
             28 => {
                 let v = [
                     "rat_plantaris",
@@ -1086,9 +1054,9 @@ fn random_call_sequences_never_crash() {
                     "fast",
                     "slow",
                 ];
-                set_string(s, rng.vr(), v[rng.below(v.len() as u64) as usize])
+                set_str(s, rng.vr(), v[rng.below(v.len() as u64) as usize])
             }
-            29 => get_string(s, rng.vr()).0,
+            29 => get_str(s, rng.vr()).0,
             30 => {
                 let mut v = 0;
                 unsafe { (f.fmi2GetStatus)(s.c, rng.below(6) as i32 - 1, &mut v) }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
+use fmi2_testkit::calls::{set_int, set_str};
 use fmi2_testkit::hostile::{self, within};
 use fmi2_testkit::{errors, Fmu, Slave, DISCARD, ERROR, OK};
 use mtu_fmu::{vr, MtuFmu};
@@ -193,11 +194,6 @@ fn call_limit() -> Duration {
     }
 }
 
-fn set_int(s: &Slave, r: u32, v: i32) -> i32 {
-    // SAFETY: live component, one value reference, one value.
-    unsafe { (s.fmu.fmi2SetInteger)(s.c, &r, 1, &v) }
-}
-
 /// The random-call fuzzer (fmi2-testkit::hostile::Fuzz): hostile values for every variable,
 /// extreme steps, forged state buffers, two threads with their own instances. The test
 /// command runs 3 000 calls; `FUZZ_CALLS=100000 cargo test --release -p mtu-fmu --test
@@ -243,13 +239,6 @@ fn fuzz_random_calls() {
         c.steps_ok > n / 50,
         "too few successful steps to mean anything: {c}"
     );
-}
-
-fn set_str(s: &Slave, r: u32, v: &str) -> i32 {
-    let c = std::ffi::CString::new(v).expect("string");
-    let p = c.as_ptr();
-    // SAFETY: live component, one value reference, one NUL-terminated string.
-    unsafe { (s.fmu.fmi2SetString)(s.c, &r, 1, &p) }
 }
 
 /// A master that does not pass the connected initial value (the oscillator's 0.02 m) leaves

@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
+use fmi2_testkit::calls::get;
 use fmi2_testkit::{check_rejected, errors, Fmu, Rejected, Slave, DISCARD, ERROR, FATAL, OK};
 use oscillator_fmu::{vr, Oscillator};
 
@@ -41,12 +42,6 @@ fn started(params: &[(u32, f64)]) -> Slave<'static> {
     assert_eq!(s.enter_init(), OK);
     assert_eq!(s.exit_init(), OK);
     s
-}
-
-fn get(s: &Slave, r: u32) -> f64 {
-    let (st, v) = s.get_real(&[r]);
-    assert_eq!(st, OK, "get vr {r}: {:?}", s.take_logs());
-    v[0]
 }
 
 fn outputs(s: &Slave) -> [u64; 3] {
