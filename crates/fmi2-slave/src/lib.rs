@@ -21,6 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod ffi;
+pub mod payload;
 pub mod instance;
 pub mod log;
 pub mod model;

@@ -57,7 +57,6 @@ pub mod expm;
 
 use std::f64::consts::PI;
 
-use fmi2_slave::state::{ByteReader, ByteWriter};
 use fmi2_slave::{
     Context, DefaultExperiment, InstanceInfo, Model, ModelError, ModelInfo, ModelResult,
     Variability, Variable,
@@ -155,8 +154,9 @@ fn root_parameters() -> [f64; 4] {
     scaled_parameters(1.0, C1, C2, C3, F_D, L0, f0())
 }
 
-/// The oscillator model (also usable directly from Rust).
-#[derive(Clone, Debug)]
+/// The oscillator model (also usable directly from Rust). Its FMU state is this struct
+/// (serde, see `fmi2_slave::payload`), the matrix-exponential cache excepted.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Oscillator {
     /// `mass`, `stiffness`, `damping`, `rest_length`
     pub mkbx: [f64; 4],
@@ -176,10 +176,13 @@ pub struct Oscillator {
     pub v: f64,
     /// Set by `fmi2ExitInitializationMode`.
     pub initialized: bool,
+    #[serde(skip)]
     cache: Option<([f64; 4], expm::Mat)>,
 }
 
-const PAYLOAD_VERSION: u8 = 1;
+/// Version of the serialized payload (serde/postcard since version 2; a state of another
+/// version is rejected naming both).
+const PAYLOAD_VERSION: u8 = 2;
 
 impl Oscillator {
     /// A new oscillator with all start values.
@@ -526,48 +529,11 @@ impl Model for Oscillator {
     }
 
     fn serialize_state(&self, out: &mut Vec<u8>) {
-        let mut w = ByteWriter::new(out);
-        w.u8(PAYLOAD_VERSION);
-        for &p in &self.mkbx {
-            w.f64(p);
-        }
-        w.f64(self.initial_position).f64(self.initial_velocity);
-        w.bool(self.use_scaling);
-        for &p in &self.convenience {
-            w.f64(p);
-        }
-        for &f in &self.force {
-            w.f64(f);
-        }
-        w.f64(self.x).f64(self.v).bool(self.initialized);
+        fmi2_slave::payload::write(PAYLOAD_VERSION, self, out);
     }
 
     fn deserialize_state(&mut self, bytes: &[u8]) -> ModelResult {
-        let err = |e: fmi2_slave::state::StateError| ModelError::error(e.to_string());
-        let mut r = ByteReader::new(bytes);
-        let version = r.u8().map_err(err)?;
-        if version != PAYLOAD_VERSION {
-            return Err(ModelError::error(format!(
-                "oscillator payload version {version} is not supported (expected {PAYLOAD_VERSION})"
-            )));
-        }
-        let mut s = Oscillator::new();
-        for p in s.mkbx.iter_mut() {
-            *p = r.f64().map_err(err)?;
-        }
-        s.initial_position = r.f64().map_err(err)?;
-        s.initial_velocity = r.f64().map_err(err)?;
-        s.use_scaling = r.bool().map_err(err)?;
-        for p in s.convenience.iter_mut() {
-            *p = r.f64().map_err(err)?;
-        }
-        for f in s.force.iter_mut() {
-            *f = r.f64().map_err(err)?;
-        }
-        s.x = r.f64().map_err(err)?;
-        s.v = r.f64().map_err(err)?;
-        s.initialized = r.bool().map_err(err)?;
-        r.finish().map_err(err)?;
+        let s: Oscillator = fmi2_slave::payload::read("oscillator", PAYLOAD_VERSION, bytes)?;
         let finite = s
             .mkbx
             .iter()
