@@ -21,11 +21,11 @@
 #![warn(missing_docs)]
 
 pub mod ffi;
-pub mod payload;
 pub mod instance;
 pub mod log;
 pub mod model;
 pub mod num;
+pub mod payload;
 pub mod state;
 pub mod types;
 pub mod uri;

@@ -82,7 +82,10 @@ mod tests {
         let mut out = Vec::new();
         write(3, &sample(), &mut out);
         let e = read::<S>("m", 4, &out).unwrap_err();
-        assert!(e.message().contains("version 3") && e.message().contains("version 4"), "{e}");
+        assert!(
+            e.message().contains("version 3") && e.message().contains("version 4"),
+            "{e}"
+        );
         let e = read::<S>("m", 3, &out[..out.len() - 1]).unwrap_err();
         assert!(e.message().contains("malformed"), "{e}");
         let mut long = out.clone();
