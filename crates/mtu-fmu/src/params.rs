@@ -136,8 +136,6 @@ muscle_parameters! {
         .description("Point mass carrying lumped added mass, 1-based from the fixed end (9 of 16 = 56 %)");
     AddedMassDistributed => added_mass_distributed, ADDED_MASS_DISTRIBUTED = 226, Bool, |v| v
         .description("Spread the added mass evenly over all point masses");
-    MaxExcitation => max_excitation, MAX_EXCITATION = 227, Real, |v| v.unit("1").min(0.0).max(1.0)
-        .description("Maximum excitation u_max (scales the excitation)");
     FibreType => fibre_type, FIBRE_TYPE = 202, Fibre, |v| v
         .description("Fibre type \"fast\" or \"slow\" (selects the metabolic constants)");
 }

@@ -837,7 +837,7 @@ impl Chain {
                 allowed: "must be finite and in [0, 1]".into(),
             });
         }
-        self.u = u * self.params.max_excitation;
+        self.u = u;
         self.hist.u_max = self.hist.u_max.max(u);
         Ok(())
     }

@@ -51,8 +51,6 @@ pub struct MuscleParams {
     pub tau_act: f64,
     /// Activation/deactivation time-constant ratio `beta` (-).
     pub beta: f64,
-    /// Maximum excitation `u_max` (-): the excitation is scaled by it.
-    pub max_excitation: f64,
     /// Non-dimensional parallel damping `d` (-).
     pub damping: f64,
     /// Geometric length scale `s` (-).
@@ -87,7 +85,6 @@ impl Default for MuscleParams {
             aspect_ratio: 100.0,
             max_strain_rate: 10.0,
             tau_act: 0.025,
-            max_excitation: 1.0,
             beta: 0.6,
             damping: 0.0,
             scale: 1.0,
