@@ -25,6 +25,7 @@ pub mod instance;
 pub mod log;
 pub mod model;
 pub mod num;
+pub mod payload;
 pub mod state;
 pub mod types;
 pub mod uri;

@@ -21,7 +21,9 @@ pub use fmi2_import::{
     FATAL, OK, WARNING,
 };
 
+pub mod calls;
 pub mod fmi3;
+pub mod golden;
 pub mod hostile;
 
 /// A loaded FMI 2.0 binary with every Common + Co-Simulation function resolved.
