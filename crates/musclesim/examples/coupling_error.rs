@@ -16,8 +16,8 @@ use muscle::params::{MuscleParams, OscillatorParams};
 use muscle::simulation::Simulation;
 use musclesim::cycles::{run_steady, CycleSpec};
 use musclesim::fmu::Fmu;
-use musclesim::thesis::{MuscleOscillator, ThesisData, THESIS_FILE};
 use musclesim::system::Algorithm;
+use musclesim::thesis::{MuscleOscillator, ThesisData, THESIS_FILE};
 use rayon::prelude::*;
 
 fn reference(n: usize, scale: f64) -> muscle::Result<f64> {
