@@ -2,12 +2,14 @@
 //! (16 x 4 x 1 x 3 elements, ~9e3 displacement unknowns), alpha0 = 20 deg, scale 1, strain
 //! 5 %, e_max = 1, dt = 0.01 s. Run with `cargo bench -p continuum --bench cycle`.
 //! Optional arguments: `--scheme newmark` or `--scheme bdf2`, `--steps N` (steps per cycle), `--level R` (Q2 mesh
-//! `Resolution::level(R)` instead of the default), `--q1`.
+//! `Resolution::level(R)` instead of the default), `--q1`, `--method full|modified` (default: both,
+//! side by side, full Newton first), `--contraction C` (modified Newton's required residual
+//! contraction per iteration).
 
 use continuum::fem::Model;
 use continuum::material::Materials;
 use continuum::mesh::{Geometry, Mesh, Resolution};
-use continuum::sim::{Protocol, Scheme, Simulation};
+use continuum::sim::{NewtonMethod, NewtonOptions, Protocol, Scheme, Simulation};
 use std::time::Instant;
 
 fn arg(args: &[String], key: &str) -> Option<String> {
@@ -63,6 +65,18 @@ fn main() -> continuum::Result<()> {
     let ts = Instant::now();
     model.solve(&kd, &b)?;
     let t_llt2 = ts.elapsed().as_secs_f64();
+    let ta = Instant::now();
+    model.assemble(&u0, &step, false)?;
+    let t_res = ta.elapsed().as_secs_f64();
+    let tf = Instant::now();
+    model.factorize(&kd, false)?;
+    let t_fac = tf.elapsed().as_secs_f64();
+    let tb = Instant::now();
+    model.solve_factored(&b)?;
+    let t_bs = tb.elapsed().as_secs_f64();
+    println!(
+        "residual-only assembly {t_res:.3} s, LDL^T factorisation {t_fac:.3} s, solve with it {t_bs:.4} s"
+    );
     let mm = model.mass_free().to_vec();
     model.solve(&mm, &b)?;
     println!(
@@ -75,36 +89,71 @@ fn main() -> continuum::Result<()> {
     let mut p = Protocol::chapter5(0.05, 1.0);
     p.cycles = 1;
     p.steps_per_cycle = steps;
-    let t1 = Instant::now();
-    let mut sim = Simulation::new(model, scheme, p)?;
-    let t_eq = t1.elapsed().as_secs_f64();
-    let n0 = sim.newton_total;
-    let t2 = Instant::now();
-    sim.run()?;
-    let t_cycle = t2.elapsed().as_secs_f64();
-    let c = sim
-        .cycle(0)
-        .ok_or(continuum::Error::Solver("no cycle".into()))?;
-    let its = sim.newton_total - n0;
+    let modified = match arg(&args, "--contraction").and_then(|s| s.parse().ok()) {
+        Some(contraction) => NewtonMethod::Modified { contraction },
+        None => NewtonOptions::MODIFIED,
+    };
+    let methods: Vec<(&str, NewtonMethod)> = match arg(&args, "--method").as_deref() {
+        Some("full") => vec![("full Newton", NewtonMethod::Full)],
+        Some("modified") => vec![("modified Newton", modified)],
+        _ => vec![
+            ("full Newton", NewtonMethod::Full),
+            ("modified Newton", modified),
+        ],
+    };
     println!(
         "Q{order} mesh {res:?}: {n_dofs} displacement dofs ({n_free} free), {} elements, threads {}",
-        sim.model.mesh.elements.len(),
+        model.mesh.elements.len(),
         rayon::current_num_threads()
     );
-    println!("setup {t_setup:.2} s, static pre-equilibrium {t_eq:.2} s");
-    println!(
-        "one cycle ({steps} steps, {scheme:?}): {t_cycle:.1} s wall, {its} Newton iterations ({:.2} per step, {:.3} s per iteration) -> {:.1} s per simulated second",
-        its as f64 / steps as f64,
-        t_cycle / its as f64,
-        t_cycle / 0.5
-    );
-    println!(
-        "solves: {} Cholesky, {} LU fallback",
-        sim.model.solves.0, sim.model.solves.1
-    );
-    println!(
-        "W* = {:.4} J/kg, dissipation {:.4e} J of external work {:.4e} J",
-        c.work_specific, c.dissipation, c.external_work
-    );
+    println!("setup {t_setup:.2} s");
+    let mut rows = Vec::new();
+    for (name, method) in methods {
+        let mut m = model.clone();
+        m.solves = (0, 0);
+        let t1 = Instant::now();
+        let newton = NewtonOptions {
+            method,
+            ..Default::default()
+        };
+        let mut sim = Simulation::with_newton(m, scheme, p, newton)?;
+        let t_eq = t1.elapsed().as_secs_f64();
+        let (n0, f0) = (sim.newton_total, sim.factorizations);
+        let t2 = Instant::now();
+        sim.run()?;
+        let t_cycle = t2.elapsed().as_secs_f64();
+        let c = sim
+            .cycle(0)
+            .ok_or(continuum::Error::Solver("no cycle".into()))?;
+        let its = sim.newton_total - n0;
+        let facs = sim.factorizations - f0;
+        println!(
+            "{name}: static pre-equilibrium {t_eq:.2} s; one cycle ({steps} steps, {scheme:?}): {t_cycle:.1} s wall, {its} Newton iterations ({:.2} per step), {facs} tangents ({:.2} per step) -> {:.1} s per simulated second; solves {} LDL^T, {} LU",
+            its as f64 / steps as f64,
+            facs as f64 / steps as f64,
+            t_cycle / 0.5,
+            sim.model.solves.0,
+            sim.model.solves.1
+        );
+        rows.push((
+            name,
+            t_cycle / 0.5,
+            its,
+            facs,
+            c.work_specific,
+            c.dissipation,
+        ));
+    }
+    println!("| method | s per simulated second | Newton iterations per step | tangents per step | W* (J/kg) | W* rel. to first |");
+    println!("|---|---|---|---|---|---|");
+    let w0 = rows.first().map_or(f64::NAN, |r| r.4);
+    for (name, sps, its, facs, w, _) in &rows {
+        println!(
+            "| {name} | {sps:.1} | {:.2} | {:.2} | {w:.10} | {:.2e} |",
+            *its as f64 / steps as f64,
+            *facs as f64 / steps as f64,
+            (w - w0) / w0
+        );
+    }
     Ok(())
 }

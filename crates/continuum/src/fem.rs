@@ -24,6 +24,17 @@ use rayon::prelude::*;
 
 const NONE: usize = usize::MAX;
 
+/// Which numeric factorisation of the tangent [`Model::solve_factored`] uses.
+#[derive(Clone)]
+enum Factor {
+    /// None yet (or the last one failed).
+    None,
+    /// Supernodal LDL^T in `Model::ldlt_values`.
+    Ldlt,
+    /// Sparse LU (the fallback).
+    Lu(Box<Lu<usize, f64>>),
+}
+
 fn lagrange(order: usize, x: f64) -> ([f64; 3], [f64; 3]) {
     if order == 1 {
         ([0.5 * (1.0 - x), 0.5 * (1.0 + x), 0.0], [-0.5, 0.5, 0.0])
@@ -145,6 +156,9 @@ pub struct Model {
     sym_chol: Option<std::sync::Arc<SymbolicCholesky<usize>>>,
     ldlt_values: Vec<f64>,
     sym_lu: Option<SymbolicLu<usize>>,
+    /// The numeric factorisation that [`Model::factorize`] left for [`Model::solve_factored`]
+    /// (a cache: it never enters the simulation state).
+    factor: Factor,
     /// Mass matrix on all dofs, CSR (row pointers, columns, values).
     mass: (Vec<usize>, Vec<usize>, Vec<f64>),
     /// Same-pattern mass values on the free-dof CSC.
@@ -398,6 +412,7 @@ impl Model {
             sym_chol: None,
             ldlt_values: Vec::new(),
             sym_lu: None,
+            factor: Factor::None,
             mass: (mrp, mci, mval),
             mass_free,
             volumes,
@@ -735,6 +750,94 @@ impl Model {
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(parts.into_iter().flatten().collect())
+    }
+
+    /// Factorise `K` (free CSC pattern) for later [`Model::solve_factored`] calls: sparse
+    /// symmetric LDL^T, or sparse LU if `lu` is set or a pivot of LDL^T breaks down. The
+    /// factorisation is kept until the next call (modified Newton reuses it).
+    pub fn factorize(&mut self, k: &[f64], lu: bool) -> Result<()> {
+        let n = self.free.len();
+        self.factor = Factor::None;
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+        let mat = SparseColMatRef::new(sym, k);
+        if let (Some(s), false) = (self.sym_chol.clone(), lu) {
+            let s = &*s;
+            let par = Par::rayon(0);
+            self.ldlt_values.resize(s.len_val(), 0.0);
+            let req = s.factorize_numeric_ldlt_scratch::<f64>(par, Default::default());
+            let mut buf = MemBuffer::try_new(req).map_err(|e| Error::Solver(format!("{e:?}")))?;
+            let stack = MemStack::new(&mut buf);
+            let ok = s
+                .factorize_numeric_ldlt(
+                    &mut self.ldlt_values,
+                    mat,
+                    Side::Lower,
+                    LdltRegularization::default(),
+                    par,
+                    stack,
+                    Default::default(),
+                )
+                .is_ok();
+            if ok && self.ldlt_values.iter().all(|v| v.is_finite()) {
+                self.factor = Factor::Ldlt;
+                return Ok(());
+            }
+        }
+        if self.sym_lu.is_none() {
+            self.sym_lu =
+                Some(SymbolicLu::try_new(sym).map_err(|e| Error::Solver(format!("{e:?}")))?);
+        }
+        let s = self
+            .sym_lu
+            .clone()
+            .ok_or_else(|| Error::Solver("no symbolic LU".into()))?;
+        let f = Lu::try_new_with_symbolic(s, mat).map_err(|e| Error::Solver(format!("{e:?}")))?;
+        self.factor = Factor::Lu(Box::new(f));
+        Ok(())
+    }
+
+    /// Solve `K x = b` with the factorisation of the last [`Model::factorize`]; an error if
+    /// there is none or the solution is not finite (then refactorise, e.g. with LU).
+    pub fn solve_factored(&mut self, b: &[f64]) -> Result<Vec<f64>> {
+        let n = self.free.len();
+        if b.len() != n {
+            return Err(Error::Solver(format!(
+                "right-hand side has {} entries, the system {n}",
+                b.len()
+            )));
+        }
+        let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
+        match &self.factor {
+            Factor::None => return Err(Error::Solver("no factorisation to solve with".into())),
+            Factor::Ldlt => {
+                let s = self
+                    .sym_chol
+                    .clone()
+                    .ok_or_else(|| Error::Solver("no symbolic Cholesky".into()))?;
+                let par = Par::rayon(0);
+                let req = s.solve_in_place_scratch::<f64>(1, par);
+                let mut buf =
+                    MemBuffer::try_new(req).map_err(|e| Error::Solver(format!("{e:?}")))?;
+                let stack = MemStack::new(&mut buf);
+                LdltRef::new(&s, &self.ldlt_values).solve_in_place_with_conj(
+                    Conj::No,
+                    rhs.as_mut(),
+                    par,
+                    stack,
+                );
+                self.solves.0 += 1;
+            }
+            Factor::Lu(f) => {
+                rhs = f.solve(&rhs);
+                self.solves.1 += 1;
+            }
+        }
+        let x: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
+        if x.iter().all(|v| v.is_finite()) {
+            Ok(x)
+        } else {
+            Err(Error::Solver("the factorised solve is not finite".into()))
+        }
     }
 
     /// Solve `K x = b` on the free dofs (`k` in the free CSC pattern): sparse symmetric

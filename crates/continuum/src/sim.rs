@@ -31,6 +31,9 @@ use muscle::excitation::SquareWave;
 /// A Newton trial state: displacement, free residual, tangent, full force, residual norm.
 type Trial = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, f64);
 
+/// A residual-only trial state: displacement, free residual, full force, residual norm.
+type ResidualTrial = (Vec<f64>, Vec<f64>, Vec<f64>, f64);
+
 /// Time integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Scheme {
@@ -104,6 +107,24 @@ impl Protocol {
     }
 }
 
+/// How the Newton iteration treats the tangent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NewtonMethod {
+    /// Full Newton-Raphson: the consistent tangent is assembled and factorised at every
+    /// iterate (also at the line-search trials, whose tangent the next iteration reuses).
+    Full,
+    /// Modified Newton: the tangent is assembled and factorised once per step (at the
+    /// predictor) and reused while the residual norm contracts by at least `contraction` per
+    /// iteration (`|r_{k+1}| <= contraction |r_k|`); otherwise the tangent is refreshed at
+    /// the current iterate and the iteration continues as full Newton with the line search.
+    /// Trial states need only the residual, which costs a fraction of the tangent. The
+    /// factorisation never outlives the step, so restoring a state gives the same answer.
+    Modified {
+        /// Required residual contraction per reused-tangent iteration (0 < c < 1).
+        contraction: f64,
+    },
+}
+
 /// Newton controls.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonOptions {
@@ -113,6 +134,13 @@ pub struct NewtonOptions {
     pub max_iter: usize,
     /// Maximum line-search halvings.
     pub max_halvings: usize,
+    /// Full or modified Newton.
+    pub method: NewtonMethod,
+}
+
+impl NewtonOptions {
+    /// Modified Newton with the default contraction (`docs/performance.md` measures it).
+    pub const MODIFIED: NewtonMethod = NewtonMethod::Modified { contraction: 0.5 };
 }
 
 impl Default for NewtonOptions {
@@ -121,6 +149,7 @@ impl Default for NewtonOptions {
             rtol: 1e-8,
             max_iter: 25,
             max_halvings: 8,
+            method: NewtonOptions::MODIFIED,
         }
     }
 }
@@ -228,8 +257,10 @@ pub struct Simulation {
     account: EnergyAccount,
     /// Records, one per step (plus the initial state).
     pub records: Vec<Record>,
-    /// Total Newton iterations.
+    /// Total Newton iterations (linear solves).
     pub newton_total: usize,
+    /// Total tangent assemblies with factorisation.
+    pub factorizations: usize,
     force_scale: f64,
     /// Length of the last step (for BDF2 the `dt_{n-1}` of the next one).
     dt_last: f64,
@@ -244,6 +275,16 @@ impl Simulation {
     /// carries the small fibre prestresses `sigma0 F_P(1)` and `sigma0 g(1)`; the run starts
     /// from the equilibrium they produce, at rest).
     pub fn new(model: Model, scheme: Scheme, protocol: Protocol) -> Result<Self> {
+        Self::with_newton(model, scheme, protocol, NewtonOptions::default())
+    }
+
+    /// [`Simulation::new`] with the Newton controls `newton` (also for the pre-equilibrium).
+    pub fn with_newton(
+        model: Model,
+        scheme: Scheme,
+        protocol: Protocol,
+        newton: NewtonOptions,
+    ) -> Result<Self> {
         let ndof = model.mesh.n_dofs();
         let nqt = model.nq * model.mesh.elements.len();
         let force_scale = model.mat.sigma0 * model.volume().powf(2.0 / 3.0);
@@ -251,7 +292,7 @@ impl Simulation {
             model,
             scheme,
             protocol,
-            newton: NewtonOptions::default(),
+            newton,
             t: 0.0,
             u: vec![0.0; ndof],
             v: vec![0.0; ndof],
@@ -265,6 +306,7 @@ impl Simulation {
             account: EnergyAccount::default(),
             records: Vec::new(),
             newton_total: 0,
+            factorizations: 0,
             force_scale,
             dt_last: 1.0 / (protocol.frequency * protocol.steps_per_cycle as f64),
             u_prev: Vec::new(),
@@ -344,7 +386,12 @@ impl Simulation {
         acc0: Option<&[f64]>,
     ) -> Result<usize> {
         let lam = std::mem::take(&mut self.lambda);
-        let result = self.newton_inner(u_n, inv_dt, ca, acc0, &lam);
+        let result = match self.newton.method {
+            NewtonMethod::Full => self.newton_inner(u_n, inv_dt, ca, acc0, &lam),
+            NewtonMethod::Modified { contraction } => {
+                self.newton_modified(u_n, inv_dt, ca, acc0, &lam, contraction)
+            }
+        };
         self.lambda = lam;
         result
     }
@@ -396,6 +443,7 @@ impl Simulation {
         let tol = self.newton.rtol * self.force_scale;
         let norm = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>().sqrt();
         let (mut r, mut k, mut full) = self.residual(&self.u, u_n, &step, ca, acc0, true)?;
+        self.factorizations += 1;
         let mut rn = norm(&r);
         let mut it = 0;
         while rn > tol {
@@ -426,6 +474,7 @@ impl Simulation {
                 }
                 match self.residual(&ut, u_n, &step, ca, acc0, true) {
                     Ok((rt, kt, ft)) => {
+                        self.factorizations += 1;
                         let rtn = norm(&rt);
                         if rtn <= (1.0 - 1e-4 * alpha) * rn || rtn <= tol {
                             accepted = Some((ut, rt, kt, ft, rtn));
@@ -460,6 +509,129 @@ impl Simulation {
         self.reaction = full;
         self.newton_total += it;
         Ok(it)
+    }
+
+    /// Modified Newton ([`NewtonMethod::Modified`]): one tangent per step, refreshed when the
+    /// residual stops contracting by `contraction`; a refreshed tangent gets the Armijo line
+    /// search of the full method (residual-only trials).
+    fn newton_modified(
+        &mut self,
+        u_n: &[f64],
+        inv_dt: f64,
+        ca: f64,
+        acc0: Option<&[f64]>,
+        lam: &[f64],
+        contraction: f64,
+    ) -> Result<usize> {
+        let step = StepData {
+            activation: self.activation,
+            inv_dt,
+            lambda_prev: lam,
+        };
+        let tol = self.newton.rtol * self.force_scale;
+        let norm = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let (mut r, k, mut full) = self.residual(&self.u, u_n, &step, ca, acc0, true)?;
+        let mut rn = norm(&r);
+        let mut it = 0;
+        // Whether the factorisation belongs to the current iterate (else it is reused).
+        let mut fresh = false;
+        let mut factored = false;
+        if rn > tol {
+            self.refactor(&k)?;
+            fresh = true;
+            factored = true;
+        }
+        while rn > tol {
+            if it >= self.newton.max_iter {
+                return Err(Error::NoConvergence {
+                    t: self.t,
+                    iterations: it,
+                    residual: rn,
+                });
+            }
+            if !factored {
+                let (_, k, _) = self.residual(&self.u, u_n, &step, ca, acc0, true)?;
+                self.refactor(&k)?;
+                fresh = true;
+            }
+            it += 1;
+            let mut du = match self.model.solve_factored(&r) {
+                Ok(x) => x,
+                Err(_) => {
+                    // LDL^T gave a non-finite solve: LU of the tangent here.
+                    let (_, k, _) = self.residual(&self.u, u_n, &step, ca, acc0, true)?;
+                    self.factorizations += 1;
+                    self.model.factorize(&k, true)?;
+                    fresh = true;
+                    self.model.solve_factored(&r)?
+                }
+            };
+            for x in du.iter_mut() {
+                *x = -*x;
+            }
+            let halvings = if fresh { self.newton.max_halvings } else { 0 };
+            let mut alpha = 1.0;
+            let mut accepted = None;
+            let mut best: Option<ResidualTrial> = None;
+            let mut inverted = None;
+            for _ in 0..=halvings {
+                let mut ut = self.u.clone();
+                for (fi, &d) in self.model.free.iter().enumerate() {
+                    ut[d] += alpha * du[fi];
+                }
+                match self.residual(&ut, u_n, &step, ca, acc0, false) {
+                    Ok((rt, _, ft)) => {
+                        let rtn = norm(&rt);
+                        let enough = if fresh {
+                            rtn <= (1.0 - 1e-4 * alpha) * rn
+                        } else {
+                            rtn <= contraction * rn
+                        };
+                        if enough || rtn <= tol {
+                            accepted = Some((ut, rt, ft, rtn));
+                            break;
+                        }
+                        if fresh && rtn.is_finite() && best.as_ref().map_or(true, |b| rtn < b.3) {
+                            best = Some((ut, rt, ft, rtn));
+                        }
+                    }
+                    Err(e @ Error::Inverted { .. }) => inverted = Some(e),
+                    Err(e) => return Err(e),
+                }
+                alpha *= 0.5;
+            }
+            match accepted.or(best) {
+                Some((ut, rt, ft, rtn)) => {
+                    // A slow contraction with a fresh tangent: refresh it at the new iterate.
+                    factored = rtn <= contraction * rn;
+                    self.u = ut;
+                    r = rt;
+                    full = ft;
+                    rn = rtn;
+                    fresh = false;
+                }
+                None if !fresh => {
+                    // The reused tangent failed: refresh it here and retry this iterate.
+                    factored = false;
+                }
+                None => {
+                    return Err(inverted.unwrap_or(Error::NoConvergence {
+                        t: self.t,
+                        iterations: it,
+                        residual: rn,
+                    }))
+                }
+            }
+        }
+        self.reaction = full;
+        self.newton_total += it;
+        Ok(it)
+    }
+
+    /// Factorise the tangent for [`Model::solve_factored`] (LU if LDL^T breaks down).
+    fn refactor(&mut self, k: &[f64]) -> Result<()> {
+        self.factorizations += 1;
+        self.model.factorize(k, false)
     }
 
     /// Energies, means and probes of the current state; returns the record and the new

@@ -425,3 +425,68 @@ fn dynamic_work_falls_with_scale() {
     assert!(w[1].mean_energy_density.kinetic > w[0].mean_energy_density.kinetic);
     assert!(w[2].mean_energy_density.kinetic > w[1].mean_energy_density.kinetic);
 }
+
+/// Modified Newton (one tangent per step, refreshed when the residual stops contracting)
+/// converges to the same steps as full Newton: W* of a Q2 level-1 cycle agrees to 1e-6
+/// relative (backward Euler at s = 1 and 3.5, BDF2) with fewer tangents; and a state
+/// restored from a snapshot continues bit-identically (the factorisation is a per-step cache).
+#[test]
+fn modified_newton_matches_full_newton() {
+    use continuum::sim::{NewtonMethod, NewtonOptions};
+    for (scheme, scale) in [
+        (Scheme::BackwardEuler, 1.0),
+        (Scheme::BackwardEuler, 3.5),
+        (Scheme::Bdf2, 1.0),
+    ] {
+        let mut p = Protocol::chapter5(0.05, 1.0);
+        p.cycles = 1;
+        let mut w = Vec::new();
+        let mut tangents = Vec::new();
+        for method in [NewtonMethod::Full, NewtonOptions::MODIFIED] {
+            let newton = NewtonOptions {
+                method,
+                ..Default::default()
+            };
+            let model = quick_model(20.0, scale, 2, 1);
+            let mut sim = Simulation::with_newton(model, scheme, p, newton).unwrap();
+            sim.run().unwrap();
+            w.push(sim.cycle(0).unwrap().work_specific);
+            tangents.push(sim.factorizations);
+        }
+        let rel = ((w[1] - w[0]) / w[0]).abs();
+        assert!(
+            rel < 1e-6,
+            "{scheme:?}, s = {scale}: W* full {} vs modified {} (rel {rel:e})",
+            w[0],
+            w[1]
+        );
+        assert!(
+            tangents[1] * 2 < tangents[0],
+            "{scheme:?}: tangents full {} vs modified {}",
+            tangents[0],
+            tangents[1]
+        );
+    }
+    // Snapshot and restore mid-cycle: the continuation is bit-identical.
+    let mut p = Protocol::chapter5(0.05, 1.0);
+    p.cycles = 1;
+    let mut sim = Simulation::new(quick_model(20.0, 1.0, 2, 1), Scheme::BackwardEuler, p).unwrap();
+    for _ in 0..20 {
+        sim.step().unwrap();
+    }
+    let st = sim.state();
+    let mut other = sim.clone();
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    let mut fresh =
+        Simulation::new(quick_model(20.0, 1.0, 2, 1), Scheme::BackwardEuler, p).unwrap();
+    fresh.set_state(&st).unwrap();
+    for _ in 0..10 {
+        other.step().unwrap();
+        fresh.step().unwrap();
+    }
+    assert_eq!(sim.u, other.u);
+    assert_eq!(sim.u, fresh.u);
+    assert_eq!(sim.reaction_force(), fresh.reaction_force());
+}
