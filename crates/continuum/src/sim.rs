@@ -611,8 +611,10 @@ impl Simulation {
                     fresh = false;
                 }
                 None if !fresh => {
-                    // The reused tangent failed: refresh it here and retry this iterate.
+                    // The reused tangent failed: refresh it here and retry this iterate (not
+                    // counted: the refreshed iteration that follows is).
                     factored = false;
+                    it -= 1;
                 }
                 None => {
                     return Err(inverted.unwrap_or(Error::NoConvergence {

@@ -1,5 +1,7 @@
-//! ASCII XML VTU output for ParaView: node displacement and velocity, and per-cell fibre
-//! stretch and energy densities (Q2 elements are written as 8 linear sub-hexahedra).
+//! ASCII XML VTU output for ParaView: node displacement, velocity and kinetic energy density
+//! `rho |v|^2 / 2`, and per-cell fibre stretch, activation, elastic energy density and region
+//! (Q2 elements are written as 8 linear sub-hexahedra); [`write_pvd`] collects written states
+//! into a ParaView time series (`.pvd`).
 
 use crate::fem::{QpOut, StepData};
 use crate::mesh::Region;
@@ -90,7 +92,29 @@ pub fn write(sim: &Simulation, path: &std::path::Path) -> Result<()> {
         }
         let _ = writeln!(s, "</DataArray>");
     }
+    let rho = model.mat.density;
+    let _ = writeln!(
+        s,
+        "<DataArray type=\"Float64\" Name=\"kinetic_energy_density\" format=\"ascii\">"
+    );
+    for n in 0..mesh.nodes.len() {
+        let v2: f64 = (0..3).map(|i| sim.v[3 * n + i].powi(2)).sum();
+        let _ = writeln!(s, "{}", 0.5 * rho * v2);
+    }
+    let _ = writeln!(s, "</DataArray>");
     let _ = writeln!(s, "</PointData>\n<CellData>");
+    let _ = writeln!(
+        s,
+        "<DataArray type=\"Float64\" Name=\"activation\" format=\"ascii\">"
+    );
+    for (_, e) in &cells {
+        let a = match mesh.elements[*e].region {
+            Region::Muscle => sim.activation,
+            Region::Aponeurosis => 0.0,
+        };
+        let _ = writeln!(s, "{a}");
+    }
+    let _ = writeln!(s, "</DataArray>");
     let _ = writeln!(
         s,
         "<DataArray type=\"Float64\" Name=\"fibre_stretch\" format=\"ascii\">"
@@ -139,6 +163,22 @@ pub fn write(sim: &Simulation, path: &std::path::Path) -> Result<()> {
         s,
         "</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>"
     );
+    std::fs::write(path, s)?;
+    Ok(())
+}
+
+/// Write a ParaView collection `path` (`.pvd`) of the VTU files `frames` (time in s, file
+/// name relative to the collection's directory).
+pub fn write_pvd(path: &std::path::Path, frames: &[(f64, String)]) -> Result<()> {
+    let mut s = String::new();
+    let _ = writeln!(s, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>");
+    for (t, f) in frames {
+        let _ = writeln!(
+            s,
+            "<DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{f}\"/>"
+        );
+    }
+    let _ = writeln!(s, "</Collection>\n</VTKFile>");
     std::fs::write(path, s)?;
     Ok(())
 }

@@ -138,7 +138,14 @@ fn block_sim(
     let model = Model::new(mesh, Materials::default()).unwrap();
     let mut p = Protocol::chapter5(0.0, 0.0);
     p.cycles = 0;
-    Simulation::new(model, Scheme::QuasiStatic, p).unwrap()
+    // Full Newton: its last, quadratically convergent iterate puts the solver error far below
+    // the discretisation errors these block tests measure (1e-11 m); modified Newton stops
+    // just inside the residual tolerance.
+    let newton = continuum::sim::NewtonOptions {
+        method: continuum::sim::NewtonMethod::Full,
+        ..Default::default()
+    };
+    Simulation::with_newton(model, Scheme::QuasiStatic, p, newton).unwrap()
 }
 
 /// Patch test: a homogeneous deformation imposed on the boundary of a block with distorted
