@@ -57,8 +57,16 @@ fn geometric_scaling_follows_table_2_2() {
         max_relative = 1e-14
     );
     // Table 2.3 values at the root: m = c2 F0, x0 = c3 l0.
-    assert_relative_eq!(l1.mass, thesis("table_2_3.c2") * d1.f0, max_relative = 1e-14);
-    assert_relative_eq!(l1.rest_length, thesis("table_2_3.c3") * 0.02, max_relative = 1e-14);
+    assert_relative_eq!(
+        l1.mass,
+        thesis("table_2_3.c2") * d1.f0,
+        max_relative = 1e-14
+    );
+    assert_relative_eq!(
+        l1.rest_length,
+        thesis("table_2_3.c3") * 0.02,
+        max_relative = 1e-14
+    );
 }
 
 /// A value the thesis reports, from `data/thesis.toml` (`group.name`).

@@ -8,7 +8,14 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use approx::relative_eq;
 use common::num;
+use muscle::analysis::{run_cycles, CycleOptions};
+use muscle::chain::{Chain, EndCondition};
+use muscle::excitation::SquareWave;
+use muscle::integrate::Tolerances;
+use muscle::params::{MuscleParams, OscillatorParams};
+use muscle::simulation::Simulation;
 
 /// Run the quick variant once per test binary; the output directory.
 fn out() -> &'static Path {
@@ -19,6 +26,25 @@ fn out() -> &'static Path {
 /// A CSV written by the scenario as rows of column -> cell.
 fn csv(name: &str) -> Vec<HashMap<String, String>> {
     common::csv_rows(&out().join(name))
+}
+
+/// P* of the Chapter 3 control condition (fast fibre bundle, root model, Table 2.3 load and
+/// duty, 1 Hz, u_max = 1) from the physics library's monolithic solution, once per binary.
+fn library_control_p_star() -> f64 {
+    static P: OnceLock<f64> = OnceLock::new();
+    *P.get_or_init(|| {
+        let p = MuscleParams::preset("fibre_bundle_fast").expect("preset");
+        let load = OscillatorParams::default().load(&p);
+        let chain = Chain::new(p, EndCondition::Load(load), None).expect("chain");
+        let mut sim = Simulation::new(chain, 0.0, 0.0, Tolerances::default());
+        let run = run_cycles(
+            &mut sim,
+            &SquareWave::chapter3_control(),
+            &CycleOptions::default(),
+        )
+        .expect("library cycles");
+        run.last.p_star
+    })
 }
 
 #[test]
@@ -61,9 +87,13 @@ fn p_star_ordering_and_operating_range() {
         assert!(p(f, "1", "fast").0 > 5.0 * p(f, "0.1", "fast").0);
     }
     // The Chapter 3 control condition is the grid point f = 1 Hz, u_max = 1, fast: the
-    // library's monolithic solution gives 41.64 W/kg.
+    // co-simulation agrees with the library's monolithic solution of it (as in Chapter 3).
     let (ctl, _) = p("1", "1", "fast");
-    assert!((ctl - 41.64).abs() < 0.05, "control P* {ctl}");
+    let lib = library_control_p_star();
+    assert!(
+        relative_eq!(ctl, lib, max_relative = 1e-4),
+        "control P* {ctl} vs the library's {lib}"
+    );
     for r in &grid {
         assert_eq!(r["steady"], "true", "{r:?}");
     }
@@ -78,7 +108,11 @@ fn table_2_3_optimisation_reports_optimum_and_table_p_star() {
         .expect("P* row");
     let table = num(p, "table_2_3");
     let found = num(p, "optimum_found");
-    assert!((table - 41.64).abs() < 0.05, "{table}");
+    let lib = library_control_p_star();
+    assert!(
+        relative_eq!(table, lib, max_relative = 1e-4),
+        "Table 2.3 P* {table} vs the library's {lib}"
+    );
     // The seeded search must at least match Table 2.3 (it starts from random points only).
     assert!(found.is_finite() && found > 30.0, "{found}");
     let section = std::fs::read_to_string(out().join("ch2/section.md")).expect("section.md");
