@@ -262,7 +262,7 @@ let failures = [];
 for r in runs {
     if !r.ok { failures.push(`alpha0 ${r.alpha0}, s ${r.s}, strain ${r.e}, e_max ${r.emax}: ${r.error}`); }
 }
-if failures.len() > 0 { throw `Chapter 5 runs failed:\n${failures}`; }
+if failures.len() > 0 { throw "Chapter 5 runs failed:\n" + `${failures}`; }
 
 // The runs' results of cycle c (0-based), with the run's parameters.
 fn view(runs, c) {
@@ -566,7 +566,7 @@ md += "**\"ours\" is cycle 1 (0-0.5 s)**, the cycle the thesis's figures show (i
 md += "0.375 s, \"t = 0.5 s\" at the initial length; spec section 10); cycle 2 (0.5-1.0 s, closer to a steady cycle: cycle 1 and 2 W* differ by up to ";
 md += fmt(ss, 1) + " %) is beside it. Spec section 9 tolerance for reductions: ";
 md += "the thesis's sign and within max(2 points, 30 %); qualitative rows compare the direction. ";
-md += `Rows matched: ${n1} of ${rows1.len()} in cycle 1, ${n2} in cycle 2.\n\n`;
+md += `Rows matched: ${n1} of ${rows1.len()} in cycle 1, ${n2} in cycle 2.` + "\n\n";
 md += cmp.markdown() + "\n";
 md += `W* at scale 1, alpha0 = 20 deg, 5 %, e_max 1: ${fmt(r1.w_star, 3)} J/kg (cycle 1), ${fmt(S2.r1.w_star, 3)} J/kg (cycle 2). `;
 md += `Energy balance: backward Euler's numerical dissipation is at most ${fmt(100.0 * S1.diss.abs(), 1)} % (cycle 1) and ${fmt(100.0 * S2.diss.abs(), 1)} % (cycle 2) of the muscle's work. `;
@@ -616,7 +616,7 @@ if DEFAULT_MESH {
     md += "follow the same diagnosis (their signs are not robust: compare the default-mesh table). ";
 }
 md += `The thesis says its kinetic energy peaked near the shortest and longest lengths; in cycle 1 ours peaks at ${fmt(r35.kinetic_peak_time, 2)} s (s = 3.5) `;
-md += `and is ${fmt(r35.kinetic_at_longest, 3)} / ${fmt(r35.kinetic_at_shortest, 3)} of its peak at the longest / shortest length.\n`;
+md += `and is ${fmt(r35.kinetic_at_longest, 3)} / ${fmt(r35.kinetic_at_shortest, 3)} of its peak at the longest / shortest length.` + "\n";
 if DEFAULT_MESH { md += sensitivity_md(RHO_FACTORS_PUBLISHED); }
 write_text(`${OUT}/section.md`, md);
 write_text(`${OUT}/timing.txt`, `${points.len()} runs in ${fmt(t_sweep, 1)} s`);
