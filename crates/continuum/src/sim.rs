@@ -389,7 +389,17 @@ impl Simulation {
         let result = match self.newton.method {
             NewtonMethod::Full => self.newton_inner(u_n, inv_dt, ca, acc0, &lam),
             NewtonMethod::Modified { contraction } => {
-                self.newton_modified(u_n, inv_dt, ca, acc0, &lam, contraction)
+                let u_start = self.u.clone();
+                match self.newton_modified(u_n, inv_dt, ca, acc0, &lam, contraction) {
+                    // Modified Newton can stall where full Newton still converges (Newmark,
+                    // whose undamped iterates contract slowly): the step is solved again with
+                    // full Newton from the same start, so the answer does not depend on it.
+                    Err(Error::NoConvergence { .. }) => {
+                        self.u = u_start;
+                        self.newton_inner(u_n, inv_dt, ca, acc0, &lam)
+                    }
+                    other => other,
+                }
             }
         };
         self.lambda = lam;
